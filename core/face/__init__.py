@@ -1,0 +1,1 @@
+"""FIX: feature-based image transformations (thesis chapter 4)."""

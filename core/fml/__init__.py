@@ -1,0 +1,1 @@
+"""FML 1.0, the Face Modeling Language (thesis chapter 3)."""

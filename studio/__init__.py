@@ -1,0 +1,1 @@
+"""ShowFace Studio: the PySide6 authoring application over `core` (which owns every algorithm)."""
