@@ -1,4 +1,4 @@
-"""`showface` subcommands for eval. (Filled in by the eval work; empty until then.)"""
+"""`showface` subcommands for voice: building personalized diphone voices. Empty until filled in."""
 from __future__ import annotations
 
 
