@@ -1,0 +1,125 @@
+"""The project folder: save, load, save-as, autosave and recovery, corrupt members. No Qt."""
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from core.commands import CommandStack
+from core.errors import ShowFaceError
+from core.face.features import FaceFeatures, FeatureLine
+from core.project import Project, store
+from core.project.commands import AddImage, PutFtf, RemoveImage, SetState
+from core.project.photos import import_photo, read_rgb
+from core.project.states import check_state, ftf_name, imm_state
+
+
+@pytest.fixture
+def project(tmp_path, imm) -> Project:
+    project = Project("people", tmp_path / "proj")
+    stack = CommandStack()
+    for name in ("01-1m.jpg", "01-2m.jpg"):
+        stack.push(AddImage(project, "subject01", import_photo(project, imm / name, "subject01")))
+    lip = FeatureLine([[250, 330], [300, 320], [350, 330]], [0, 1, 2])
+    project.images()[0].features.lines["HighLipTop"] = lip
+    project.images()[0].features.points["Chin"] = np.array([300.0, 420.0])
+    return project
+
+
+def test_import_copies_photo_and_tags_imm_state(project):
+    first, second = project.images()
+    assert (first.state, second.state) == ("neutral", "expr:smile")
+    assert project.path(first.image).is_file()
+    assert read_rgb(project.path(first.image)).shape == (480, 640, 3)
+    assert project.pairs("neutral", "expr:smile") == [(first, second)]
+
+
+def test_save_then_load_gives_the_same_project(project):
+    store.save(project)
+    again = store.load(project.folder)
+    assert again.to_dict() == project.to_dict()
+    assert [im.features for im in again.images()] == [im.features for im in project.images()]
+    assert again.problems == []
+
+
+def test_save_as_copies_photos_to_the_new_folder(project, tmp_path):
+    store.save(project)
+    store.save(project, tmp_path / "copy")
+    again = store.load(tmp_path / "copy")
+    assert all((tmp_path / "copy" / im.image).is_file() for im in again.images())
+    assert again.images()[0].features == project.images()[0].features
+
+
+def test_corrupt_project_file_names_file_and_line(project):
+    store.save(project)
+    path = project.folder / "project.json"
+    path.write_text(path.read_text()[:40] + "}{", encoding="utf-8")
+    with pytest.raises(ShowFaceError) as err:
+        store.load(project.folder)
+    assert "project.json" in str(err.value) and err.value.line is not None
+
+
+def test_corrupt_member_is_reported_and_the_rest_loads(project):
+    store.save(project)
+    first = project.images()[0]
+    (project.folder / first.features_file).write_text("{not json", encoding="utf-8")
+    data = json.loads((project.folder / "project.json").read_text())
+    data["image_sets"][0]["images"].append({"state": "neutral"})  # no id, no image
+    (project.folder / "project.json").write_text(json.dumps(data))
+    again = store.load(project.folder)
+    assert len(again.problems) == 2
+    assert any(first.features_file in p for p in again.problems)
+    assert len(again.images()) == 2 and again.images()[0].problem
+    assert again.images()[0].features.lines == {}
+    # saving keeps the unreadable file aside instead of losing it
+    store.save(again)
+    assert (project.folder / first.features_file).with_suffix(".json.corrupt").is_file()
+    assert store.load(project.folder).problems == []
+
+
+def test_autosave_and_recover_after_a_crash(project):
+    store.save(project)
+    assert not store.has_recovery(project.folder)
+    project.images()[1].features.points["Chin"] = np.array([310.0, 430.0])
+    store.autosave(project)
+    assert store.has_recovery(project.folder)
+    on_disk = store.load(project.folder)
+    assert "Chin" not in on_disk.images()[1].features.points
+    recovered = store.recover(project.folder)
+    assert np.allclose(recovered.images()[1].features.points["Chin"], [310, 430])
+    store.save(recovered)
+    assert not store.has_recovery(project.folder)
+
+
+def test_structure_commands_undo(project):
+    stack = CommandStack()
+    seen = []
+    project.events.images.connect(seen.append)
+    image_id = project.images()[1].id
+    stack.push(SetState(project, image_id, "head:yaw+30"))
+    assert project.image(image_id).state == "head:yaw+30"
+    stack.push(RemoveImage(project, image_id))
+    assert len(project.images()) == 1
+    stack.push(PutFtf(project, "expr_smile", {"kind": "test"}))
+    assert "expr_smile" in project.ftfs
+    stack.undo(), stack.undo(), stack.undo()
+    assert project.image(image_id).state == "expr:smile" and not project.ftfs
+    assert seen.count("subject01") == 4
+
+
+def test_state_tags():
+    assert check_state("head:yaw-30") == "head:yaw-30"
+    with pytest.raises(ShowFaceError):
+        check_state("happy")
+    assert ftf_name("neutral", "expr:smile") == "expr_smile"
+    assert imm_state("07-3f.jpg") == "head:yaw-30"
+
+
+def test_demo_project_has_a_photo(tmp_path):
+    from core.project.demo import make_demo_project
+
+    project = make_demo_project(tmp_path / "demo")
+    (image,) = project.images()
+    assert read_rgb(project.path(image.image)).ndim == 3
+    assert store.load(tmp_path / "demo").to_dict() == project.to_dict()
