@@ -148,12 +148,18 @@ def _set(features: FaceFeatures, ref: PointRef, xy: np.ndarray) -> None:
 
 
 class MovePoint(_FeatureCommand):
-    """Move one vertex or named point. Successive moves of the same point merge into one."""
+    """Move one vertex or named point.
+
+    With `merge=True` (keyboard nudges, or a drag pushed while it moves) successive moves of
+    the same point merge into one command; a drag pushed once on release leaves it False so
+    two drags stay two undo steps.
+    """
 
     def __init__(self, features: FaceFeatures, ref: PointRef, new_xy, old_xy=None,
-                 notify: Notify = None):
+                 notify: Notify = None, merge: bool = False):
         super().__init__(features, notify)
         self.ref = ref
+        self.merge = merge
         self.new = np.asarray(new_xy, dtype=np.float64).reshape(2).copy()
         self.old = (_get(features, ref) if old_xy is None
                     else np.asarray(old_xy, dtype=np.float64).reshape(2).copy())
@@ -168,7 +174,8 @@ class MovePoint(_FeatureCommand):
         self._changed(self.ref.name)
 
     def merge_with(self, other: Command) -> bool:
-        if isinstance(other, MovePoint) and other.features is self.features and other.ref == self.ref:
+        if (isinstance(other, MovePoint) and self.merge and other.merge
+                and other.features is self.features and other.ref == self.ref):
             self.new = other.new.copy()
             return True
         return False

@@ -27,19 +27,10 @@ def read_rgb(path: str | Path) -> np.ndarray:
 
 
 def imm_features(asf: Path, size: tuple[int, int]) -> FaceFeatures | None:
-    """Features from an IMM .asf beside a photo, when core.face.imm can read it."""
-    try:
-        from core.face import imm  # noqa: PLC0415 - lands with the FIX issue
-    except ImportError:
-        return None
-    reader = getattr(imm, "load_asf", None) or getattr(imm, "read_asf", None)
-    if reader is None:
-        return None
-    try:
-        features = reader(asf)
-    except TypeError:
-        features = reader(asf, size)
-    return features
+    """Features from an IMM .asf beside a photo (its annotated landmarks, nothing estimated)."""
+    from core.face.imm import load_asf  # noqa: PLC0415
+
+    return load_asf(asf, size)
 
 
 def import_photo(project: Project, path: str | Path, set_name: str,

@@ -43,10 +43,11 @@ def test_click_action_decisions(features):
 def test_move_merges_and_undoes_to_start(features):
     stack, seen = CommandStack(), []
     ref = PointRef("HighLipTop", 1)
-    first = MovePoint(features, ref, [160, 180], notify=seen.append)
+    first = MovePoint(features, ref, [160, 180], notify=seen.append, merge=True)
     first.do()
-    assert first.merge_with(MovePoint(features, ref, [170, 170]))
-    assert not first.merge_with(MovePoint(features, PointRef("HighLipTop", 2), [0, 0]))
+    assert not MovePoint(features, ref, [1, 1]).merge_with(MovePoint(features, ref, [2, 2]))
+    assert first.merge_with(MovePoint(features, ref, [170, 170], merge=True))
+    assert not first.merge_with(MovePoint(features, PointRef("HighLipTop", 2), [0, 0], merge=True))
     first.undo()
     assert np.allclose(features.lines["HighLipTop"].points[1], [150, 190])
     stack.push(first)

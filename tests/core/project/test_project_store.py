@@ -22,8 +22,7 @@ def project(tmp_path, imm) -> Project:
     for name in ("01-1m.jpg", "01-2m.jpg"):
         stack.push(AddImage(project, "subject01", import_photo(project, imm / name, "subject01")))
     lip = FeatureLine([[250, 330], [300, 320], [350, 330]], [0, 1, 2])
-    project.images()[0].features.lines["HighLipTop"] = lip
-    project.images()[0].features.points["Chin"] = np.array([300.0, 420.0])
+    project.images()[0].features.lines["HighLipBottom"] = lip
     return project
 
 
@@ -33,6 +32,7 @@ def test_import_copies_photo_and_tags_imm_state(project):
     assert project.path(first.image).is_file()
     assert read_rgb(project.path(first.image)).shape == (480, 640, 3)
     assert project.pairs("neutral", "expr:smile") == [(first, second)]
+    assert {"HighLipTop", "LeftEyeTop", "Chin"} <= first.done()  # from the IMM .asf
 
 
 def test_save_then_load_gives_the_same_project(project):
@@ -71,7 +71,7 @@ def test_corrupt_member_is_reported_and_the_rest_loads(project):
     assert len(again.problems) == 2
     assert any(first.features_file in p for p in again.problems)
     assert len(again.images()) == 2 and again.images()[0].problem
-    assert again.images()[0].features.lines == {}
+    assert again.images()[0].features.lines == {} and again.images()[1].features.lines
     # saving keeps the unreadable file aside instead of losing it
     store.save(again)
     assert (project.folder / first.features_file).with_suffix(".json.corrupt").is_file()
@@ -85,7 +85,7 @@ def test_autosave_and_recover_after_a_crash(project):
     store.autosave(project)
     assert store.has_recovery(project.folder)
     on_disk = store.load(project.folder)
-    assert "Chin" not in on_disk.images()[1].features.points
+    assert not np.allclose(on_disk.images()[1].features.points["Chin"], [310, 430])
     recovered = store.recover(project.folder)
     assert np.allclose(recovered.images()[1].features.points["Chin"], [310, 430])
     store.save(recovered)
