@@ -11,6 +11,7 @@ from pathlib import Path
 
 from core.atomic import write_text_atomic
 from core.errors import ShowFaceError
+from core.face.features import FaceFeatures
 
 
 def file_name(name: str) -> str:
@@ -18,17 +19,43 @@ def file_name(name: str) -> str:
     return re.sub(r"[^\w+.-]+", "_", name) + ".json"
 
 
+FORMAT = "showface.ftf/1"
+
+
 def to_dict(ftf) -> dict:
-    data = ftf.to_dict() if hasattr(ftf, "to_dict") else dict(ftf)
+    if hasattr(ftf, "to_dict"):
+        return ftf.to_dict()
+    if isinstance(ftf, dict):
+        return dict(ftf)
+    return {"format": FORMAT, "state": ftf.state, "from_state": ftf.from_state,
+            "models": list(ftf.models), "scaling": ftf.scaling, "sizes": dict(ftf.sizes),
+            "source": _exact(ftf.source), "mapping": _exact(ftf.mapping)}
+
+
+def _exact(features: FaceFeatures) -> dict:
+    """features.json layout at full precision (FTFs live in a unit face frame)."""
+    data = features.to_dict()
+    data["lines"] = {n: {"points": l.points.tolist(), "control": list(l.control)}
+                     for n, l in features.lines.items()}
+    data["points"] = {n: [float(p[0]), float(p[1])] for n, p in features.points.items()}
     return data
 
 
 def from_dict(data: dict, source: str | Path | None = None):
+    from core.face import ftf as ftf_module  # noqa: PLC0415
+
+    cls = ftf_module.FTF
+    if hasattr(cls, "from_dict"):
+        return cls.from_dict(data, source=source) if _takes_source(cls.from_dict) else cls.from_dict(data)
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise ShowFaceError(f"not an FTF file: expected \"format\": \"{FORMAT}\"", file=source)
     try:
-        from core.face.ftf import Ftf  # noqa: PLC0415 - lands with the FIX issue
-    except ImportError:
-        return dict(data)
-    return Ftf.from_dict(data, source=source) if _takes_source(Ftf.from_dict) else Ftf.from_dict(data)
+        return cls(str(data["state"]), FaceFeatures.from_dict(data["source"], source),
+                   FaceFeatures.from_dict(data["mapping"], source), str(data.get("from_state", "neutral")),
+                   [str(m) for m in data.get("models", [])], str(data.get("scaling", "feature")),
+                   {str(k): float(v) for k, v in (data.get("sizes") or {}).items()})
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ShowFaceError(f"malformed FTF ({exc})", file=source) from None
 
 
 def _takes_source(fn) -> bool:

@@ -123,3 +123,22 @@ def test_demo_project_has_a_photo(tmp_path):
     (image,) = project.images()
     assert read_rgb(project.path(image.image)).ndim == 3
     assert store.load(tmp_path / "demo").to_dict() == project.to_dict()
+
+
+def test_learn_ftf_from_imm_pair_saves_and_loads(project):
+    from core.face import ftf
+    from core.project.learning import default_transitions, learn_jobs, learning_jobs
+
+    assert default_transitions(project) == [("neutral", "expr:smile")]
+    seen = []
+    learned = learn_jobs(learning_jobs(project, default_transitions(project)), progress=seen.append)
+    assert list(learned) == ["expr_smile"] and seen == [1.0]
+    assert learn_jobs(learning_jobs(project, [("neutral", "expr:smile")]), cancelled=lambda: True) == {}
+    project.ftfs.update(learned)
+    store.save(project)
+    again = store.load(project.folder)
+    base = project.images()[0].features
+    moved = ftf.apply(again.ftfs["expr_smile"], base, 1.0)
+    expect = ftf.apply(learned["expr_smile"], base, 1.0)
+    assert np.allclose(moved.all_points(), expect.all_points(), atol=1e-6)
+    assert not np.allclose(moved.all_points(), base.all_points())
