@@ -1,0 +1,81 @@
+"""Build the demo character in assets/demo: `python -m core.character.build_demo`.
+
+Base photo: skimage.data.astronaut(), NASA's public-domain portrait of Eileen Collins (512×512).
+Features: dlib's 68 landmarks mapped to the thesis's lines (core.face.detect when there, else
+core.character.dlib_features), with its estimates for what dlib does not see.
+FTF library: learned from real model photos in ../shared/data where a state is shown there
+(core.character.demo_ftf), the rest derived from MPEG-4 FAP semantics; ftf/README.md says which.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import cv2
+
+from core.atomic import write_text_atomic
+from core.character.bundle import FORMAT
+from core.errors import ShowFaceError
+from core.paths import ASSETS, shared_data
+
+IMAGE = "astronaut.jpg"
+
+
+def base_photo():
+    import skimage.data  # noqa: PLC0415
+    return skimage.data.astronaut()
+
+
+def detect_features(image):
+    try:
+        from core.face.detect import detect_features as detect  # the face area's detector
+    except ImportError:
+        detect = None
+    if detect is not None:
+        return detect(image)
+    from core.character.dlib_features import detect_landmarks, features_from_landmarks
+    h, w = image.shape[:2]
+    return features_from_landmarks(detect_landmarks(image), (w, h))
+
+
+def build(out: Path = ASSETS / "demo", data: Path | None = None) -> dict:
+    out.mkdir(parents=True, exist_ok=True)
+    image = base_photo()
+    ok, jpg = cv2.imencode(".jpg", cv2.cvtColor(image, cv2.COLOR_RGB2BGR),
+                           [cv2.IMWRITE_JPEG_QUALITY, 93])
+    if not ok:  # pragma: no cover
+        raise ShowFaceError("cannot encode the demo photo")
+    (out / IMAGE).write_bytes(jpg.tobytes())
+    features = detect_features(image)
+    features.image = IMAGE
+    features.save(out / "features.json")
+    ftf_dir = out / "ftf"
+    ftf_dir.mkdir(exist_ok=True)
+    summary = {}
+    try:
+        from core.character.demo_ftf import build_library
+    except ImportError:
+        build_library = None
+    if build_library is not None:
+        summary = build_library(ftf_dir, data or shared_data())
+    character = {"format": FORMAT, "name": "demo", "image": IMAGE, "features": "features.json",
+                 "ftf": "ftf", "voice": "espeak:en-us",
+                 "notes": "Eileen Collins, NASA portrait (public domain, via scikit-image); "
+                          "see README.md for the sources of the FTF library"}
+    write_text_atomic(out / "character.json", json.dumps(character, indent=1) + "\n")
+    return summary
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(prog="python -m core.character.build_demo", description=__doc__)
+    p.add_argument("-o", "--out", type=Path, default=ASSETS / "demo")
+    p.add_argument("--data", type=Path, default=None, help="the shared data folder")
+    args = p.parse_args(argv)
+    summary = build(args.out, args.data)
+    print(json.dumps(summary, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

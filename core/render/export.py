@@ -1,0 +1,75 @@
+"""Render a whole story to a file (or several): the batch side of the player.
+
+Long work in the Orange idiom: `progress(fraction)` and `cancelled() -> bool`. A cancelled or
+failed export aborts every sink, which leaves nothing under the target names.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+from core.errors import ShowFaceError
+from core.render.generators import make_generator
+from core.render.mixer import StreamMixer
+from core.render.reader import reader_for
+from core.render.sinks import sink_for_path
+from core.render.sinks.features import FeaturesJsonlSink
+from core.render.speech_track import UtteranceCache
+from core.render.splitter import build_program
+
+
+class Cancelled(ShowFaceError):
+    def __init__(self) -> None:
+        super().__init__("export cancelled; nothing was written")
+
+
+@dataclass
+class ExportResult:
+    path: Path
+    frames: int
+    fps: int
+    duration_ms: float
+    width: int
+    height: int
+    sample_rate: int
+    pending: dict | None
+
+
+def run_sinks(program, generator, sinks, *, progress=None, cancelled=None, workers=None) -> int:
+    """Stream the program through the sinks; returns the number of frames written."""
+    n = program.frame_count
+    for s in sinks:
+        s.open(generator.width, generator.height, program.splitter.fps, program.audio.sample_rate)
+    done = 0
+    try:
+        for frame in StreamMixer(program, generator, workers=workers).frames(cancelled=cancelled):
+            for s in sinks:
+                s.write(frame)
+            done += 1
+            if progress:
+                progress(done / n)
+        if done < n:
+            raise Cancelled()
+        for s in sinks:
+            s.close()
+    except BaseException:
+        for s in sinks:
+            s.abort()
+        raise
+    return done
+
+
+def render_to_file(source, character, out: str | Path, *, fps: int | None = None, size: int = 512,
+                   generator: str = "fix", events=None, features_out: str | Path | None = None,
+                   progress=None, cancelled=None, workers: int | None = None) -> ExportResult:
+    """source: a path, FML text, a stream or a Document; character: a Character."""
+    doc = reader_for(source).read()
+    gen = make_generator(generator, character, size)
+    program = build_program(doc, UtteranceCache(character.voice()), fps=fps, events=events)
+    sinks = [sink_for_path(out)]
+    if features_out is not None:
+        sinks.append(FeaturesJsonlSink(features_out, gen))
+    run_sinks(program, gen, sinks, progress=progress, cancelled=cancelled, workers=workers)
+    sp = program.splitter
+    return ExportResult(Path(out), program.frame_count, sp.fps, sp.duration_ms, gen.width,
+                        gen.height, program.audio.sample_rate, sp.pending)

@@ -1,0 +1,73 @@
+"""What every generator shares: the character scaled to the output size, and a frame cache.
+
+Frames are a pure function of the face state, and a story holds many equal states (silence,
+a held expression, the same viseme over several frames), so rendered frames are kept in a small
+LRU cache keyed by the state rounded to what the eye can see.
+"""
+from __future__ import annotations
+
+import threading
+from collections import OrderedDict
+
+import cv2
+import numpy as np
+
+from core.face.features import FaceFeatures
+from core.fml.state import FaceState
+
+
+def output_size(width: int, height: int, size: int) -> tuple[int, int]:
+    """(w, h) with the longer side `size`, both even (H.264 4:2:0 needs even sizes)."""
+    scale = size / max(width, height)
+    return (max(2, int(round(width * scale / 2)) * 2), max(2, int(round(height * scale / 2)) * 2))
+
+
+def state_key(state: FaceState) -> tuple:
+    def q(d, step):
+        return tuple(sorted((k, round(v / step)) for k, v in d.items() if round(v / step)))
+    return (q(state.visemes, 0.02), q(state.expressions, 0.02), q(state.head, 0.2),
+            q({str(k): v for k, v in state.faps.items()}, 8.0))
+
+
+class BaseGenerator:
+    """Scales the character to the output size once; subclasses implement `_render(state)`."""
+
+    name = "base"
+    cache_size = 256
+
+    def __init__(self, character, size: int):
+        self.character = character
+        w, h = output_size(*character.size, size)
+        self.width, self.height = w, h
+        sx, sy = w / character.size[0], h / character.size[1]
+        self.image = cv2.resize(character.image, (w, h), interpolation=cv2.INTER_AREA)
+        self.features = character.features.transformed(lambda p: p * np.array([sx, sy]))
+        self.features.size = (w, h)
+        self.in_mouth = character.in_mouth_image
+        self._cache: OrderedDict = OrderedDict()
+        self._lock = threading.Lock()
+        self.hits = self.misses = 0
+
+    def render(self, state: FaceState) -> np.ndarray:
+        """The frame (h, w, 3) uint8 RGB; callers must not modify it (it may be cached)."""
+        key = state_key(state)
+        with self._lock:
+            frame = self._cache.get(key)
+            if frame is not None:
+                self._cache.move_to_end(key)
+                self.hits += 1
+                return frame
+        frame = self._render(state)
+        frame.setflags(write=False)
+        with self._lock:
+            self.misses += 1
+            self._cache[key] = frame
+            if len(self._cache) > self.cache_size:
+                self._cache.popitem(last=False)
+        return frame
+
+    def target_features(self, state: FaceState) -> FaceFeatures:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def _render(self, state: FaceState) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError

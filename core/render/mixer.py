@@ -1,0 +1,58 @@
+"""The mixer: frames and audio blocks in step, produced ahead on worker threads.
+
+Frames are a pure function of time, so workers render them in any order; a bounded window of
+futures keeps at most `ahead` frames in flight and they are handed on in order. cv2 releases the
+GIL, so two workers really do run in parallel on two cores.
+"""
+from __future__ import annotations
+
+import os
+from collections import deque
+from concurrent.futures import ThreadPoolExecutor
+from typing import Callable, Iterator
+
+from core.render.protocols import MixedFrame
+from core.render.splitter import Program
+
+
+def default_workers() -> int:
+    return max(1, min(4, (os.cpu_count() or 2)))
+
+
+class StreamMixer:
+    def __init__(self, program: Program, generator, *, workers: int | None = None, ahead: int = 8):
+        self.program = program
+        self.generator = generator
+        self.workers = workers or default_workers()
+        self.ahead = max(1, ahead)
+
+    def make(self, index: int) -> MixedFrame:
+        sp = self.program.splitter
+        t = sp.time_of(index)
+        state = sp.state(t)
+        return MixedFrame(index, t, state, self.generator.render(state),
+                          self.program.audio.block(index))
+
+    def frames(self, start: int = 0, stop: int | None = None,
+               cancelled: Callable[[], bool] | None = None) -> Iterator[MixedFrame]:
+        stop = self.program.frame_count if stop is None else stop
+        if self.workers <= 1:
+            for i in range(start, stop):
+                if cancelled and cancelled():
+                    return
+                yield self.make(i)
+            return
+        with ThreadPoolExecutor(self.workers, thread_name_prefix="showface-frame") as pool:
+            window: deque = deque()
+            nxt = start
+            try:
+                while nxt < stop or window:
+                    while nxt < stop and len(window) < self.ahead:
+                        window.append(pool.submit(self.make, nxt))
+                        nxt += 1
+                    if cancelled and cancelled():
+                        return
+                    yield window.popleft().result()
+            finally:
+                for fut in window:
+                    fut.cancel()

@@ -1,0 +1,118 @@
+"""The seam to the parts other areas build: FML (core.fml), speech (core.speech) and FIX
+(core.face). Everything in core.render reaches them through these few functions, so that a
+change of their API is fixed in one place. Where a part is not importable the stand-in from
+core.render.standins is used and `missing_parts()` says so.
+"""
+from __future__ import annotations
+
+import importlib
+
+from core.errors import ShowFaceError
+from core.render import standins
+
+_MISSING: set[str] = set()
+
+
+def _module(name: str):
+    try:
+        return importlib.import_module(name)
+    except ImportError:
+        _MISSING.add(name)
+        return None
+
+
+def missing_parts() -> list[str]:
+    """Modules of other areas that were not there, so a stand-in was used."""
+    return sorted(_MISSING)
+
+
+# --- FML ------------------------------------------------------------------------------------
+def parse_fml(text: str, source=None):
+    fml = _module("core.fml.parser") and _module("core.fml")
+    if fml is None or not hasattr(fml, "parse"):
+        raise ShowFaceError("FML parsing is not available yet (core.fml.parse missing)", file=source)
+    return fml.parse(text, source=source)
+
+
+def load_fml(path):
+    fml = _module("core.fml")
+    if fml is None or not hasattr(fml, "load"):
+        raise ShowFaceError("FML loading is not available yet (core.fml.load missing)", file=path)
+    return fml.load(path)
+
+
+def is_document(obj) -> bool:
+    fml = _module("core.fml")
+    doc_type = getattr(fml, "Document", None) if fml else None
+    return doc_type is not None and isinstance(obj, doc_type)
+
+
+def resolve_timeline(doc, *, events=None, voice=None, fps=None):
+    """doc -> Timeline, talks timed by the voice. A StandinTimeline passes through."""
+    if isinstance(doc, standins.StandinTimeline):
+        return doc
+    fml = _module("core.fml")
+    timing = talk_timing(voice) if voice is not None else None
+    return fml.resolve(doc, events=events, timing=timing, fps=fps)
+
+
+def story_fps(doc, default: int = 25) -> int:
+    """The story's own frame rate (<param name="fps">), else the default."""
+    fps = getattr(doc, "fps", None)
+    return int(fps) if fps else default
+
+
+# --- speech ---------------------------------------------------------------------------------
+def load_voice(spec: str):
+    voices = _module("core.speech.voices")
+    if voices is None:
+        return standins.StandinVoice()
+    return voices.load_voice(spec)
+
+
+def talk_timing(voice):
+    provider = _module("core.speech.provider")
+    if provider is None or isinstance(voice, standins.StandinVoice):
+        return _StandinTiming(voice)
+    return provider.SpeechTalkTiming(voice)
+
+
+class _StandinTiming:
+    """Talk durations from a stand-in voice (the real one: core.speech.provider)."""
+
+    def __init__(self, voice) -> None:
+        self.voice = voice
+
+    def __call__(self, text: str) -> float:
+        return self.voice.synthesize(text).duration_ms
+
+    duration_ms = __call__
+
+
+def fit_duration(audio, sample_rate: int, target_ms: float):
+    """Stretch or squeeze speech to a talk's duration, keeping its pitch (WSOLA)."""
+    timescale = _module("core.speech.timescale")
+    fn = getattr(timescale, "fit_duration", None) if timescale else None
+    if fn is None:
+        return standins.standin_fit_duration(audio, sample_rate, target_ms)
+    return fn(audio, sample_rate, target_ms)
+
+
+def phoneme_viseme(symbol: str) -> str:
+    """eSpeak phoneme -> thesis viseme (Table 4-1)."""
+    visemes = _module("core.speech.visemes")
+    fn = getattr(visemes, "thesis_viseme", None) if visemes else None
+    if fn is None:
+        return standins.standin_viseme(symbol)
+    return fn(symbol)
+
+
+# --- MPEG-4 .fap ----------------------------------------------------------------------------
+def write_fap(path, states, fps: int, name: str = "showface") -> None:
+    """Face states -> .fap file, through core.fml's writer when it takes states."""
+    fap = _module("core.fml.fap")
+    fn = getattr(fap, "write_states", None) if fap else None
+    if fn is not None:
+        return fn(path, states, fps=fps, name=name)
+    from core.render.fap_standin import write_fap_standin
+    return write_fap_standin(path, states, fps, name)

@@ -1,0 +1,32 @@
+"""MPEG-4 `.fap` export of the rendered face states (visemes from the speech track included).
+
+Written through core.fml's .fap writer when it is there (core.render.parts.write_fap), else by
+the stand-in writer in core.render.fap_standin.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from core.render.protocols import MixedFrame
+
+
+class FapSink:
+    def __init__(self, path: str | Path, name: str = "showface"):
+        self.path = Path(path)
+        self.name = name
+        self.states: list = []
+        self.fps = 25
+
+    def open(self, width: int, height: int, fps: int, sample_rate: int) -> None:
+        self.fps = fps
+        self.states = []
+
+    def write(self, frame: MixedFrame) -> None:
+        self.states.append(frame.state)
+
+    def close(self) -> None:
+        from core.render.parts import write_fap
+        write_fap(self.path, self.states, self.fps, self.name)
+
+    def abort(self) -> None:
+        self.states = []

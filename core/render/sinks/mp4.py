@@ -1,0 +1,69 @@
+"""MP4 export with PyAV: H.264 video (yuv420p) and AAC sound, muxed in step.
+
+Audio frames carry their sample position as pts, so the sound lines up with the frames however
+the AAC encoder regroups samples (it takes 1024 at a time; PyAV buffers the rest).
+"""
+from __future__ import annotations
+
+from fractions import Fraction
+from pathlib import Path
+
+import numpy as np
+
+from core.render.protocols import MixedFrame
+from core.render.sinks.filesink import AtomicFileSink
+
+
+class Mp4Sink(AtomicFileSink):
+    def __init__(self, path: str | Path, *, preset: str = "ultrafast", crf: int = 20,
+                 audio_bitrate: int = 96000):
+        super().__init__(path)
+        self.preset, self.crf, self.audio_bitrate = preset, crf, audio_bitrate
+        self.container = None
+
+    def open(self, width: int, height: int, fps: int, sample_rate: int) -> None:
+        import av  # noqa: PLC0415 - FFmpeg loads only when a video is written
+        tmp = self._begin()
+        self.container = av.open(str(tmp), mode="w", format="mp4")
+        v = self.container.add_stream("libx264", rate=int(fps))
+        v.width, v.height, v.pix_fmt = width, height, "yuv420p"
+        v.time_base = Fraction(1, int(fps))
+        v.options = {"preset": self.preset, "crf": str(self.crf)}
+        v.thread_type = "AUTO"
+        a = self.container.add_stream("aac", rate=int(sample_rate))
+        a.layout = "mono"
+        a.bit_rate = self.audio_bitrate
+        self.video, self.audio = v, a
+        self.sample_rate = int(sample_rate)
+        self._samples = 0
+        self._av = av
+
+    def write(self, frame: MixedFrame) -> None:
+        av = self._av
+        vf = av.VideoFrame.from_ndarray(np.ascontiguousarray(frame.image), format="rgb24")
+        vf.pts = frame.index
+        self.container.mux(self.video.encode(vf))
+        if len(frame.block):
+            af = av.AudioFrame.from_ndarray(frame.block.astype(np.float32)[None, :], format="fltp",
+                                            layout="mono")
+            af.sample_rate = self.sample_rate
+            af.pts = self._samples
+            af.time_base = Fraction(1, self.sample_rate)
+            self._samples += len(frame.block)
+            self.container.mux(self.audio.encode(af))
+
+    def close(self) -> None:
+        self.container.mux(self.video.encode(None))
+        self.container.mux(self.audio.encode(None))
+        self.container.close()
+        self.container = None
+        self._commit()
+
+    def abort(self) -> None:
+        if self.container is not None:
+            try:
+                self.container.close()
+            except Exception:  # a broken stream: the file is thrown away anyway
+                pass
+            self.container = None
+        super().abort()

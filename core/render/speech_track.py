@@ -1,0 +1,124 @@
+"""The speech track of a resolved story: each talk spoken, fitted to its place on the timeline,
+mixed into one mono buffer, with its phonemes' visemes on the same clock.
+
+A talk's audio is stretched or squeezed to the talk's duration (WSOLA in core.speech) and its
+phoneme times scaled with it, so the mouth follows the sound that is actually played.
+"""
+from __future__ import annotations
+
+import bisect
+from dataclasses import dataclass
+
+import numpy as np
+
+from core.render import parts
+from core.speech.types import Utterance
+
+
+@dataclass(frozen=True)
+class VisemeSpan:
+    viseme: str
+    start_ms: float
+    end_ms: float
+
+
+@dataclass
+class PlacedTalk:
+    text: str
+    start_ms: float
+    end_ms: float
+    path: str
+    visemes: list[VisemeSpan]
+
+
+class UtteranceCache:
+    """text -> Utterance, shared across re-resolves (events, edits) so speech is made once."""
+
+    def __init__(self, voice) -> None:
+        self.voice = voice
+        self._cache: dict[str, Utterance] = {}
+
+    def get(self, text: str) -> Utterance:
+        if text not in self._cache:
+            self._cache[text] = self.voice.synthesize(text)
+        return self._cache[text]
+
+
+def _talk_moves(timeline):
+    return [m for m in timeline.moves if getattr(m, "kind", None) == "talk"]
+
+
+class SpeechTrack:
+    # blend neighbouring visemes over this much either side of a phoneme boundary (DESIGN:
+    # "blend them smoothly rather than cutting")
+    blend_ms = 40.0
+
+    def __init__(self, timeline, utterances: UtteranceCache, sample_rate: int | None = None,
+                 length_ms: float | None = None):
+        self.talks: list[PlacedTalk] = []
+        placed = []
+        for move in _talk_moves(timeline):
+            utt = utterances.get(move.text or "")
+            placed.append((move, utt))
+        self.sample_rate = int(sample_rate or (placed[0][1].sample_rate if placed else 22050))
+        total_ms = max([timeline.duration_ms, length_ms or 0.0] + [m.end_ms for m, _ in placed])
+        self.audio = np.zeros(int(np.ceil(total_ms * self.sample_rate / 1000.0)) + 1, np.float32)
+        for move, utt in placed:
+            self._place(move, utt)
+        self._starts = [t.start_ms for t in self.talks]
+
+    def _place(self, move, utt: Utterance) -> None:
+        audio = np.asarray(utt.audio, np.float32)
+        if utt.sample_rate != self.sample_rate:
+            from core.speech.audio_io import resample
+            audio = resample(audio, utt.sample_rate, self.sample_rate).astype(np.float32)
+        span = float(move.end_ms - move.start_ms)
+        natural = 1000.0 * len(audio) / self.sample_rate
+        if span > 0 and abs(natural - span) > 1000.0 / self.sample_rate:
+            audio = np.asarray(parts.fit_duration(audio, self.sample_rate, span), np.float32)
+        scale = span / natural if natural > 0 else 1.0
+        a = int(round(move.start_ms * self.sample_rate / 1000.0))
+        n = min(len(audio), len(self.audio) - a)
+        if n > 0:
+            self.audio[a:a + n] += audio[:n]
+        spans = [VisemeSpan(parts.phoneme_viseme(p.symbol), move.start_ms + p.start_ms * scale,
+                            move.start_ms + p.end_ms * scale) for p in utt.phonemes]
+        self.talks.append(PlacedTalk(move.text or "", float(move.start_ms), float(move.end_ms),
+                                     getattr(move, "path", ""), spans))
+        self.talks.sort(key=lambda t: t.start_ms)
+
+    def visemes_at(self, t_ms: float) -> dict[str, float]:
+        """Viseme weights at t: the current phoneme's viseme, cross-faded into its neighbours
+        near the boundaries; {} outside every talk."""
+        out: dict[str, float] = {}
+        i = bisect.bisect_right(self._starts, t_ms)
+        for talk in self.talks[max(0, i - 4):i]:
+            if not (talk.start_ms <= t_ms < talk.end_ms) or not talk.visemes:
+                continue
+            for name, w in _blend(talk.visemes, t_ms, self.blend_ms).items():
+                out[name] = min(1.0, out.get(name, 0.0) + w)
+        return out
+
+    def mouth_energy(self, fps: int, count: int) -> np.ndarray:
+        """RMS of each frame's audio block (for lip-sync checks)."""
+        from core.render.audio_kernel import block_bounds
+        return np.array([np.sqrt(np.mean(self.audio[a:b] ** 2)) if b > a else 0.0
+                         for a, b in (block_bounds(i, fps, self.sample_rate) for i in range(count))])
+
+
+def _blend(spans: list[VisemeSpan], t: float, tau: float) -> dict[str, float]:
+    starts = [s.start_ms for s in spans]
+    k = max(0, bisect.bisect_right(starts, t) - 1)
+    cur = spans[k]
+    weights = {cur.viseme: 1.0}
+    # the nearer boundary, and the neighbour across it
+    if k + 1 < len(spans) and spans[k + 1].start_ms - t < tau:
+        nxt, b = spans[k + 1], spans[k + 1].start_ms
+    elif k > 0 and t - cur.start_ms < tau:
+        nxt, b = spans[k - 1], cur.start_ms
+    else:
+        nxt = None
+    if nxt is not None and nxt.viseme != cur.viseme:
+        share = 0.5 * (1.0 - abs(t - b) / tau)  # 0.5 at the boundary, 0 at tau from it
+        weights = {cur.viseme: 1.0 - share, nxt.viseme: share}
+    return {k: v for k, v in weights.items() if k != "NULL" and v > 0}
