@@ -54,8 +54,10 @@ def frame_count(n_samples: int, sample_rate: int, fps) -> int:
 
 
 def frame_count_ms(duration_ms: float, fps) -> int:
-    """The same count for a duration in milliseconds."""
-    return max(0, math.ceil(Fraction(str(float(duration_ms))) * frame_rate(fps) / 1000))
+    """The same count for a duration in milliseconds (a millionth of a frame of float noise
+    does not start a new frame)."""
+    frames = Fraction(str(float(duration_ms))) * frame_rate(fps) / 1000
+    return max(0, math.ceil(frames - Fraction(1, 10**6)))
 
 
 def frame_boundaries(n_samples: int, sample_rate: int, fps) -> np.ndarray:
