@@ -28,7 +28,7 @@ def missing_parts() -> list[str]:
 
 # --- FML ------------------------------------------------------------------------------------
 def parse_fml(text: str, source=None):
-    fml = _module("core.fml.parser") and _module("core.fml")
+    fml = _module("core.fml")
     if fml is None or not hasattr(fml, "parse"):
         raise ShowFaceError("FML parsing is not available yet (core.fml.parse missing)", file=source)
     return fml.parse(text, source=source)
@@ -47,12 +47,13 @@ def is_document(obj) -> bool:
     return doc_type is not None and isinstance(obj, doc_type)
 
 
-def resolve_timeline(doc, *, events=None, voice=None, fps=None):
-    """doc -> Timeline, talks timed by the voice. A StandinTimeline passes through."""
+def resolve_timeline(doc, *, events=None, timing=None, fps=None):
+    """doc -> Timeline, talks timed by `timing` (.duration_ms(text, move)); events: a mapping
+    name -> value (set at 0) or (name, value, set_at_ms) entries. A StandinTimeline passes
+    through."""
     if isinstance(doc, standins.StandinTimeline):
         return doc
     fml = _module("core.fml")
-    timing = talk_timing(voice) if voice is not None else None
     return fml.resolve(doc, events=events, timing=timing, fps=fps)
 
 
@@ -64,29 +65,19 @@ def story_fps(doc, default: int = 25) -> int:
 
 # --- speech ---------------------------------------------------------------------------------
 def load_voice(spec: str):
+    """A voice spec ("espeak:en-us", a diphone voice folder) -> a voice with synthesize(text)."""
     voices = _module("core.speech.voices")
-    if voices is None:
+    if voices is not None and hasattr(voices, "load_voice"):
+        return voices.load_voice(spec)
+    espeak = _module("core.speech.espeak")
+    if spec == "standin":
         return standins.StandinVoice()
-    return voices.load_voice(spec)
-
-
-def talk_timing(voice):
-    provider = _module("core.speech.provider")
-    if provider is None or isinstance(voice, standins.StandinVoice):
-        return _StandinTiming(voice)
-    return provider.SpeechTalkTiming(voice)
-
-
-class _StandinTiming:
-    """Talk durations from a stand-in voice (the real one: core.speech.provider)."""
-
-    def __init__(self, voice) -> None:
-        self.voice = voice
-
-    def __call__(self, text: str) -> float:
-        return self.voice.synthesize(text).duration_ms
-
-    duration_ms = __call__
+    if espeak is not None and spec.startswith("espeak:"):
+        return espeak.EspeakVoice(spec.split(":", 1)[1] or "en-us")
+    if espeak is not None and ":" not in spec and "/" not in spec:
+        return espeak.EspeakVoice(spec)
+    raise ShowFaceError(f"voice {spec!r} cannot be loaded (core.speech.voices is not there yet)",
+                        hint='use "espeak:en-us"')
 
 
 def fit_duration(audio, sample_rate: int, target_ms: float):

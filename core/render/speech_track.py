@@ -7,6 +7,7 @@ phoneme times scaled with it, so the mouth follows the sound that is actually pl
 from __future__ import annotations
 
 import bisect
+import threading
 from dataclasses import dataclass
 
 import numpy as np
@@ -29,19 +30,28 @@ class PlacedTalk:
     end_ms: float
     path: str
     visemes: list[VisemeSpan]
+    phonemes: list[tuple[str, float, float]]   # (eSpeak symbol, start, end) on the story clock
 
 
 class UtteranceCache:
-    """text -> Utterance, shared across re-resolves (events, edits) so speech is made once."""
+    """text -> Utterance, shared across re-resolves (events, edits) so speech is made once.
+
+    It is also the timeline's talk timing (`duration_ms(text, move)`): a talk lasts exactly as
+    long as the utterance that is played for it."""
 
     def __init__(self, voice) -> None:
         self.voice = voice
         self._cache: dict[str, Utterance] = {}
+        self._lock = threading.Lock()
 
     def get(self, text: str) -> Utterance:
-        if text not in self._cache:
-            self._cache[text] = self.voice.synthesize(text)
-        return self._cache[text]
+        with self._lock:
+            if text not in self._cache:
+                self._cache[text] = self.voice.synthesize(text)
+            return self._cache[text]
+
+    def duration_ms(self, text: str, move=None) -> float:
+        return self.get(text).duration_ms
 
 
 def _talk_moves(timeline):
@@ -53,8 +63,9 @@ class SpeechTrack:
     # "blend them smoothly rather than cutting")
     blend_ms = 40.0
 
-    def __init__(self, timeline, utterances: UtteranceCache, sample_rate: int | None = None,
-                 length_ms: float | None = None):
+    def __init__(self, timeline, utterances: UtteranceCache, fps: int = 25,
+                 sample_rate: int | None = None, length_ms: float | None = None):
+        self.fps = int(fps)
         self.talks: list[PlacedTalk] = []
         placed = []
         for move in _talk_moves(timeline):
@@ -66,6 +77,7 @@ class SpeechTrack:
         for move, utt in placed:
             self._place(move, utt)
         self._starts = [t.start_ms for t in self.talks]
+        self._frames = self._frame_table()
 
     def _place(self, move, utt: Utterance) -> None:
         audio = np.asarray(utt.audio, np.float32)
@@ -81,15 +93,42 @@ class SpeechTrack:
         n = min(len(audio), len(self.audio) - a)
         if n > 0:
             self.audio[a:a + n] += audio[:n]
-        spans = [VisemeSpan(parts.phoneme_viseme(p.symbol), move.start_ms + p.start_ms * scale,
-                            move.start_ms + p.end_ms * scale) for p in utt.phonemes]
+        phonemes = [(p.symbol, move.start_ms + p.start_ms * scale, move.start_ms + p.end_ms * scale)
+                    for p in utt.phonemes]
+        spans = [VisemeSpan(parts.phoneme_viseme(sym), a, b) for sym, a, b in phonemes]
         self.talks.append(PlacedTalk(move.text or "", float(move.start_ms), float(move.end_ms),
-                                     getattr(move, "path", ""), spans))
+                                     getattr(move, "path", ""), spans, phonemes))
         self.talks.sort(key=lambda t: t.start_ms)
+
+    def _frame_table(self):
+        """Per-frame viseme weights from core.speech.lipsync (placed by the phoneme times with
+        the rounding carried forward, tweened at the boundaries), one table per talk on the
+        story's frame grid; None when lipsync is not there."""
+        lipsync = parts._module("core.speech.lipsync")
+        if lipsync is None or not self.talks:
+            return None
+        from core.speech.types import Phoneme
+        n = int(np.ceil(len(self.audio) * self.fps / self.sample_rate)) + 1
+        table: list[dict[str, float]] = [{} for _ in range(n)]
+        for talk in self.talks:
+            # the talk's phonemes on the story's clock, silence before it
+            phs = [Phoneme("_", 0.0, talk.start_ms)] if talk.start_ms > 0 else []
+            phs += [Phoneme(sym, a, b) for sym, a, b in talk.phonemes]
+            track = lipsync.viseme_track(phs, talk.end_ms, self.fps, n_frames=min(
+                n, int(np.ceil(talk.end_ms * self.fps / 1000.0))))
+            first = int(talk.start_ms * self.fps / 1000.0)
+            for k in range(first, track.n_frames):
+                for name, w in track.frame(k).items():
+                    if name != "NULL":
+                        table[k][name] = min(1.0, table[k].get(name, 0.0) + w)
+        return table
 
     def visemes_at(self, t_ms: float) -> dict[str, float]:
         """Viseme weights at t: the current phoneme's viseme, cross-faded into its neighbours
         near the boundaries; {} outside every talk."""
+        if self._frames is not None:
+            k = int(np.floor(t_ms * self.fps / 1000.0 + 1e-9))
+            return dict(self._frames[k]) if 0 <= k < len(self._frames) else {}
         out: dict[str, float] = {}
         i = bisect.bisect_right(self._starts, t_ms)
         for talk in self.talks[max(0, i - 4):i]:

@@ -63,8 +63,8 @@ class Program:
 def build_program(doc, utterances: UtteranceCache, *, fps: int | None = None, events=None,
                   length_ms: float | None = None) -> Program:
     """Resolve the document with the voice's talk timing and the events, and speak it."""
-    timeline = parts.resolve_timeline(doc, events=events, voice=utterances.voice, fps=fps)
-    fps = int(fps or getattr(timeline, "fps", None) or 25)
-    track = SpeechTrack(timeline, utterances, length_ms=length_ms)
+    timeline = parts.resolve_timeline(doc, events=events, timing=utterances, fps=fps)
+    fps = int(round(fps or getattr(timeline, "fps", None) or 25))
+    track = SpeechTrack(timeline, utterances, fps, length_ms=length_ms)
     splitter = StorySplitter(timeline, track, fps)
     return Program(timeline, splitter, track, TrackAudioKernel(track.audio, track.sample_rate, fps))
