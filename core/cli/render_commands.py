@@ -1,6 +1,89 @@
-"""`showface` subcommands for render. (Filled in by the render work; empty until then.)"""
+"""`showface render story.fml -c CHARACTER -o out.mp4 [--fps 25] [--size 512] [--generator fix]
+[--features-out frames.jsonl] [--event n=v]`: the whole animation with sound.
+
+The output format comes from the suffix: .mp4 (H.264 + AAC), .wav, .fap, or a folder (no
+suffix) for a PNG sequence. A progress bar goes to stderr when it is a terminal.
+"""
 from __future__ import annotations
+
+import sys
+import time
+
+from core.errors import ShowFaceError
+
+
+def parse_event(text: str) -> tuple[str, str]:
+    name, eq, value = text.partition("=")
+    if not eq or not name.strip():
+        raise ShowFaceError(f"--event {text!r}: expected NAME=VALUE", hint="e.g. --event user=1")
+    return name.strip(), value.strip()
+
+
+class ProgressBar:
+    """A one-line bar on stderr, only when stderr is a terminal."""
+
+    def __init__(self, label: str, stream=None):
+        self.stream = stream or sys.stderr
+        self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())
+        self.label, self.t0, self._last = label, time.monotonic(), -1
+
+    def __call__(self, fraction: float) -> None:
+        if not self.enabled:
+            return
+        pct = int(100 * fraction)
+        if pct == self._last:
+            return
+        self._last = pct
+        filled = int(30 * fraction)
+        elapsed = time.monotonic() - self.t0
+        self.stream.write(f"\r{self.label} [{'#' * filled}{'.' * (30 - filled)}] {pct:3d}% "
+                          f"{elapsed:5.1f}s")
+        self.stream.flush()
+
+    def done(self) -> None:
+        if self.enabled:
+            self.stream.write("\n")
+            self.stream.flush()
+
+
+def _render(args) -> int:
+    from core.character import load_character
+    from core.render.export import render_to_file
+
+    if args.fps is not None and not 1 <= args.fps <= 120:
+        raise ShowFaceError(f"--fps {args.fps}: must be between 1 and 120")
+    if not 16 <= args.size <= 4096:
+        raise ShowFaceError(f"--size {args.size}: must be between 16 and 4096 pixels")
+    events = dict(parse_event(e) for e in args.event or [])
+    character = load_character(args.character)
+    bar = ProgressBar(f"render {args.output}")
+    try:
+        result = render_to_file(args.story, character, args.output, fps=args.fps, size=args.size,
+                                generator=args.generator, events=events,
+                                features_out=args.features_out, progress=bar)
+    finally:
+        bar.done()
+    note = ""
+    if result.pending:
+        note = (f"; the story waits for event {result.pending['event']!r} at "
+                f"{result.pending['at_ms'] / 1000:.2f}s (set it with --event)")
+    print(f"{result.path}: {result.frames} frames, {result.width}x{result.height}, "
+          f"{result.fps} fps, {result.frames / result.fps:.2f}s{note}", file=sys.stderr)
+    return 0
 
 
 def register(sub) -> None:
-    pass
+    p = sub.add_parser("render", help="render a story with a character to MP4, WAV, .fap or PNGs")
+    p.add_argument("story", help="the FML story (a file, or - for stdin)")
+    p.add_argument("-c", "--character", required=True,
+                   help="a character folder or the name of a bundled one (demo)")
+    p.add_argument("-o", "--output", required=True,
+                   help="out.mp4, out.wav, out.fap, or a folder for a PNG sequence")
+    p.add_argument("--fps", type=int, default=None, help="frame rate (default: the story's, else 25)")
+    p.add_argument("--size", type=int, default=512, help="the longer side of the frames in pixels")
+    p.add_argument("--generator", default="fix", help="video kernel: fix (default) or morph")
+    p.add_argument("--features-out", default=None,
+                   help="write each frame's features as JSON lines to this file")
+    p.add_argument("--event", action="append", metavar="NAME=VALUE",
+                   help="set an FML event before rendering (repeatable)")
+    p.set_defaults(func=_render)
