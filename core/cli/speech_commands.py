@@ -1,6 +1,139 @@
-"""`showface` subcommands for speech. (Filled in by the speech work; empty until then.)"""
+"""`showface say`: speak a text to a WAV file, with its phoneme and viseme times as JSON.
+
+    showface say "Hello there" -o hello.wav [--voice espeak:en-gb | VOICE_FOLDER]
+                 [--phonemes hello.json] [--fps 25] [--rate 175] [--pitch 50]
+    showface say --list-voices
+"""
 from __future__ import annotations
+
+import json
+import sys
+import wave
+from pathlib import Path
+
+import numpy as np
+
+from core.atomic import atomic_path
+from core.errors import ShowFaceError
+
+JSON_FORMAT = "showface.speech/1"
 
 
 def register(sub) -> None:
-    pass
+    p = sub.add_parser("say", help="speak a text to a WAV file, with phoneme and viseme times",
+                       description="Speak TEXT with an eSpeak NG voice or a personalized diphone "
+                                   "voice; write a 16-bit WAV and, with --phonemes, a JSON list "
+                                   "of every phoneme, word and viseme with start and end in ms.")
+    p.add_argument("text", nargs="?", help="what to say")
+    p.add_argument("-o", "--output", help="the WAV file to write")
+    p.add_argument("--voice", default="espeak",
+                   help='"espeak", "espeak:en-gb", "en-us+f3" … or a diphone voice folder')
+    p.add_argument("--phonemes", metavar="JSON", help="also write phoneme/viseme times here")
+    p.add_argument("--fps", type=float, help="add per-frame viseme weights at this frame rate")
+    p.add_argument("--rate", type=int, help="eSpeak speed in words a minute (80-450, default 175)")
+    p.add_argument("--pitch", type=int, help="eSpeak base pitch 0-99 (default 50)")
+    p.add_argument("--list-voices", action="store_true", help="list eSpeak NG's voices and exit")
+    p.set_defaults(func=run_say)
+
+
+def run_say(args) -> int:
+    if args.list_voices:
+        return _list_voices()
+    if not args.text or not args.text.strip():
+        raise ShowFaceError("nothing to say", hint='give the text: showface say "Hello" -o hi.wav')
+    if not args.output:
+        raise ShowFaceError("no output file", hint="give one with -o out.wav")
+    for target in filter(None, (args.output, args.phonemes)):
+        _check_writable(Path(target))
+    if args.fps is not None:
+        from core.speech.blocks import frame_rate  # noqa: PLC0415
+        frame_rate(args.fps)          # a bad rate fails before anything is written
+
+    from core.speech.voices import load_voice  # noqa: PLC0415 - eSpeak loads on first use
+    voice = load_voice(args.voice, rate=args.rate, pitch=args.pitch)
+    utt = voice.synthesize(args.text)
+    write_wav(args.output, utt.audio, utt.sample_rate)
+    if args.phonemes:
+        doc = speech_json(utt, text=args.text, voice=voice.name, fps=args.fps)
+        _save(Path(args.phonemes), lambda tmp: tmp.write_text(json.dumps(doc, indent=1) + "\n",
+                                                              encoding="utf-8"))
+    print(f"{args.output}: {utt.duration_ms / 1000:.2f} s, {len(utt.phonemes)} phonemes, "
+          f"{len(utt.words)} words ({voice.name})")
+    return 0
+
+
+def _list_voices() -> int:
+    from core.speech.espeak import list_variants, list_voices  # noqa: PLC0415
+    for v in list_voices():
+        langs = ",".join(v.languages)
+        print(f"espeak:{v.name:<18} {v.title:<36} {langs}")
+    print("variants (append as +NAME, e.g. espeak:en-us+f3): " + " ".join(list_variants()))
+    print("a diphone voice folder (from `showface voice build`) is a voice too")
+    return 0
+
+
+def _check_writable(path: Path) -> None:
+    if path.is_dir():
+        raise ShowFaceError("is a folder, not a file name", file=path, hint="give a file name")
+    parent = path.parent if str(path.parent) else Path(".")
+    existing = parent
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if existing.exists() and not existing.is_dir():
+        raise ShowFaceError(f"cannot write here: {existing} is a file, not a folder", file=path)
+
+
+def _save(path: Path, write) -> None:
+    try:
+        with atomic_path(path) as tmp:
+            write(tmp)
+    except OSError as exc:
+        raise ShowFaceError(f"cannot write the file: {exc.strerror or exc}", file=path,
+                            hint="choose a folder you can write to") from exc
+
+
+def write_wav(path: str | Path, audio: np.ndarray, sample_rate: int) -> None:
+    """Mono float audio as a 16-bit PCM WAV, written atomically."""
+    pcm = (np.clip(np.asarray(audio, np.float64), -1.0, 1.0) * 32767.0).round().astype("<i2")
+
+    def write(tmp: Path) -> None:
+        with wave.open(str(tmp), "wb") as w:
+            w.setnchannels(1)
+            w.setsampwidth(2)
+            w.setframerate(int(sample_rate))
+            w.writeframes(pcm.tobytes())
+    _save(Path(path), write)
+
+
+def speech_json(utt, *, text: str, voice: str, fps: float | None = None) -> dict:
+    """The JSON `say --phonemes` writes: phonemes, words and viseme segments (both sets), in ms."""
+    from core.speech.lipsync import track_for_utterance, viseme_segments  # noqa: PLC0415
+    from core.speech.visemes import visemes_for  # noqa: PLC0415
+
+    def ms(x: float) -> float:
+        return round(float(x), 3)
+    phonemes = []
+    for p in utt.phonemes:
+        thesis, mpeg4 = visemes_for(p.symbol)
+        phonemes.append({"symbol": p.symbol, "start_ms": ms(p.start_ms), "end_ms": ms(p.end_ms),
+                         "stressed": p.stressed, "viseme": thesis, "mpeg4_viseme": mpeg4})
+    doc = {
+        "format": JSON_FORMAT, "text": text, "voice": voice, "sample_rate": utt.sample_rate,
+        "duration_ms": ms(utt.duration_ms), "phonemes": phonemes,
+        "words": [{"text": w.text, "start_ms": ms(w.start_ms), "end_ms": ms(w.end_ms)}
+                  for w in utt.words],
+        "visemes": [{"viseme": s.viseme, "start_ms": ms(s.start_ms), "end_ms": ms(s.end_ms)}
+                    for s in viseme_segments(utt.phonemes, "thesis")],
+        "mpeg4_visemes": [{"viseme": s.viseme, "start_ms": ms(s.start_ms), "end_ms": ms(s.end_ms)}
+                          for s in viseme_segments(utt.phonemes, "mpeg4")],
+    }
+    if fps is not None:
+        track = track_for_utterance(utt, fps)
+        doc["fps"] = fps
+        doc["frames"] = [{k: round(w, 4) for k, w in f.items()} for f in track.frames()]
+    return doc
+
+
+if __name__ == "__main__":  # pragma: no cover
+    from core.cli import main
+    sys.exit(main(["say", *sys.argv[1:]]))
