@@ -1,0 +1,411 @@
+"""The FIX warp (thesis §4.5): inverse mapping driven by the feature points.
+
+Precomputed once per (base image, base features): a sparse matrix W (coarse grid nodes × feature
+points) giving each node's forward displacement as a fixed linear combination of the feature
+points' displacements —
+  * nodes in a feature island interpolate the lines above and below (eq. 4.13, with the weights
+    the right way round: the nearer line weighs more);
+  * nodes in a face patch take an inverse-distance-weighted average of the closest points of the
+    patch's features (eq. 4.14 with 1/d² weights; the printed formula weights by distance), the
+    patch memberships blurred so the field is smooth across patch borders;
+  * the field fades to zero from the features' hull to the image border, which stays fixed.
+Per frame: d = target − base → F = W @ d on the base-side grid → the backward field B with
+x = s + F(s) solved by a few fixed-point steps on the coarse grid → upsampled → one cv2.remap.
+"""
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.linalg import splu
+
+from core.errors import ShowFaceError
+from core.face.features import LINE_NAMES, POINT_NAMES, FaceFeatures
+from core.face.regions import HEAD_RAYS, PATCH_FEATURES, PATCH_NAMES, islands, patch_labels, face_frame
+
+FIXED_POINT_STEPS = 4
+TARGET_CORRECTIONS = 2
+
+
+def feature_layout(features: FaceFeatures) -> dict[str, slice]:
+    """Where each line's / point's coordinates sit in `features.all_points()`."""
+    out, at = {}, 0
+    for n in LINE_NAMES:
+        if n in features.lines:
+            k = len(features.lines[n].points)
+            out[n] = slice(at, at + k)
+            at += k
+    for n in POINT_NAMES:
+        if n in features.points:
+            out[n] = slice(at, at + 1)
+            at += 1
+    return out
+
+
+def displacements(base: FaceFeatures, target: FaceFeatures) -> np.ndarray:
+    """target − base for every base feature point (N, 2); a line the target lacks stays put."""
+    d = np.zeros((len(base.all_points()), 2))
+    for name, sl in feature_layout(base).items():
+        if name in base.lines:
+            if name not in target.lines:
+                continue
+            a, b = base.lines[name].points, target.lines[name].points
+            if a.shape != b.shape:
+                raise ShowFaceError(
+                    f"target line {name} has {len(b)} points, the base has {len(a)}",
+                    hint="make target features from the base with an FTF (same points per line)")
+            d[sl] = b - a
+        elif name in target.points:
+            d[sl] = target.points[name] - base.points[name]
+    return d
+
+
+def target_points(base: FaceFeatures, target: FaceFeatures) -> np.ndarray:
+    """The target position of every base feature point (a line the target lacks stays put)."""
+    return base.all_points() + displacements(base, target)
+
+
+# --- the pieces of one node's weights ----------------------------------------------------------
+def _segments(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Segment endpoints and their vertex indices; a line whose ends meet is closed."""
+    n = len(points)
+    ia = np.arange(n - 1)
+    step = np.linalg.norm(np.diff(points, axis=0), axis=1)
+    if n > 3 and np.linalg.norm(points[0] - points[-1]) < 1.5 * max(step.mean(), 1e-9):
+        ia = np.arange(n)
+    ib = (ia + 1) % n
+    return ia, ib, step
+
+
+def _closest_on_line(nodes: np.ndarray, points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Soft closest point of a line for each node: (distance (n,), vertex weights (n, k)).
+
+    Segments are weighted by exp(-(d - dmin)/tau) with tau growing with the distance: near the
+    line this is the closest point; farther away it averages a neighbourhood (the thesis's
+    smoothing), and it never jumps where two parts of the line are equally close.
+    """
+    ia, ib, _ = _segments(points)
+    a, b = points[ia], points[ib]
+    ab = b - a
+    len2 = np.maximum((ab ** 2).sum(1), 1e-12)
+    rel = nodes[:, None, :] - a[None]
+    t = np.clip((rel * ab[None]).sum(-1) / len2, 0.0, 1.0)
+    dist = np.linalg.norm(rel - t[..., None] * ab[None], axis=-1)
+    dmin = dist.min(axis=1)
+    tau = 1.0 + 0.3 * dmin
+    k = np.exp(-(dist - dmin[:, None]) / tau[:, None])
+    k[k < 1e-3] = 0.0
+    k /= k.sum(axis=1, keepdims=True)
+    w = np.zeros((len(nodes), len(points)))
+    np.add.at(w.T, ia, (k * (1 - t)).T)
+    np.add.at(w.T, ib, (k * t).T)
+    return dmin, w
+
+
+def _ray_hit(nodes: np.ndarray, points: np.ndarray, direction: tuple[int, int]
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The nearest crossing of the line by a ray from each node: (distance, taper, weights).
+
+    Distance is inf where the ray misses. An open line's crossings fade out near its ends
+    (taper), so the weight does not jump where a ray starts to miss.
+    """
+    ia, ib, step = _segments(points)
+    a, b = points[ia], points[ib]
+    ax = 0 if direction[0] == 0 else 1  # the coordinate the ray keeps fixed
+    along = 1 - ax
+    sign = direction[along]
+    ca, cb = a[:, ax], b[:, ax]
+    c = nodes[:, ax:ax + 1]
+    den = cb - ca
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t = (c - ca[None]) / den[None]
+    ok = (den[None] != 0) & (t >= 0) & (t <= 1)
+    hit = a[None, :, along] + t * (b - a)[None, :, along]
+    dist = (hit - nodes[:, along:along + 1]) * sign
+    dist = np.where(ok & (dist >= 0), dist, np.inf)
+    j = np.argmin(dist, axis=1)
+    rows = np.arange(len(nodes))
+    d = dist[rows, j]
+    tj = np.nan_to_num(t[rows, j])
+    w = np.zeros((len(nodes), len(points)))
+    miss = ~np.isfinite(d)
+    w[rows, ia[j]] += np.where(miss, 0, 1 - tj)
+    w[rows, ib[j]] += np.where(miss, 0, tj)
+    closed = len(ia) == len(points)
+    if closed:
+        taper = np.ones(len(nodes))
+    else:
+        arc = np.concatenate([[0.0], np.cumsum(step)])
+        s = arc[ia[j]] + tj * step[ia[j]]
+        total = max(arc[-1], 1e-9)
+        taper = np.clip(np.minimum(s, total - s) / (0.12 * total), 0.0, 1.0)
+    return d, np.where(miss, 0.0, taper), w
+
+
+def _island_rows(nodes: np.ndarray, upper: np.ndarray, lower: np.ndarray
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Eq. 4.13 for nodes between two lines: (inside mask, upper weights, lower weights)."""
+    def column(points):
+        order = np.argsort(points[:, 0], kind="stable")
+        xs = points[order, 0]
+        y = np.interp(nodes[:, 0], xs, points[order, 1])
+        pos = np.interp(nodes[:, 0], xs, np.arange(len(xs)))
+        i0 = np.floor(pos).astype(int)
+        i1 = np.minimum(i0 + 1, len(xs) - 1)
+        f = pos - i0
+        w = np.zeros((len(nodes), len(points)))
+        rows = np.arange(len(nodes))
+        np.add.at(w, (rows, order[i0]), 1 - f)
+        np.add.at(w, (rows, order[i1]), f)
+        return y, w, xs[0], xs[-1]
+
+    yu, wu, u0, u1 = column(upper)
+    yl, wl, l0, l1 = column(lower)
+    x, y = nodes[:, 0], nodes[:, 1]
+    inside = (x >= max(u0, l0)) & (x <= min(u1, l1)) & (y >= yu) & (y <= yl) & (yl - yu > 1e-6)
+    f = np.where(inside, (y - yu) / np.maximum(yl - yu, 1e-6), 0.0)
+    return inside, wu * (1 - f)[:, None], wl * f[:, None]
+
+
+def _smoothstep(x: np.ndarray) -> np.ndarray:
+    x = np.clip(x, 0.0, 1.0)
+    return x * x * (3 - 2 * x)
+
+
+def build_weights(features: FaceFeatures, size: tuple[int, int], grid_step: int
+                  ) -> tuple[sp.csr_matrix, np.ndarray, tuple[int, int]]:
+    """The sparse W (grid nodes × feature points) for an image of `size` (width, height), and
+    the membrane operator K (nodes × points) that spreads residuals at the feature points."""
+    width, height = size
+    gw, gh = -(-width // grid_step) + 2, -(-height // grid_step) + 2  # one ring beyond the image
+    gx = (np.arange(gw) - 1 + 0.5) * grid_step - 0.5
+    gy = (np.arange(gh) - 1 + 0.5) * grid_step - 0.5
+    nodes = np.stack(np.meshgrid(gx, gy), -1).reshape(-1, 2)
+    pts = features.all_points()
+    layout = feature_layout(features)
+    n, npts = len(nodes), len(pts)
+
+    # each patch feature: its distance to every node and its vertex weights
+    sources: dict[str, tuple[np.ndarray, np.ndarray, slice]] = {}
+    for name, line in features.lines.items():
+        sources[name] = (*_closest_on_line(nodes, line.points), layout[name])
+    for name, p in features.points.items():
+        w = np.ones((n, 1))
+        sources[name] = (np.linalg.norm(nodes - p, axis=1), w, layout[name])
+    if "Head" in features.lines:
+        for ray, direction in HEAD_RAYS.items():
+            d, taper, w = _ray_hit(nodes, features.lines["Head"].points, direction)
+            sources[ray] = (np.where(taper > 0, d, np.inf), w * taper[:, None], layout["Head"])
+
+    iod = face_frame(features).iod
+    labels = patch_labels(features, nodes).reshape(gh, gw)
+    sigma = max(0.15 * iod / grid_step, 0.8)
+    member = np.stack([cv2.GaussianBlur((labels == i).astype(np.float64), (0, 0), sigma)
+                       for i in range(len(PATCH_NAMES))], -1).reshape(n, -1)
+    member /= np.maximum(member.sum(1, keepdims=True), 1e-12)
+
+    eps2 = (0.25 * grid_step) ** 2
+    W = np.zeros((n, npts))
+    for pi, patch in enumerate(PATCH_NAMES):
+        rows = member[:, pi] > 1e-4
+        if not rows.any():
+            continue
+        names = [f for f in PATCH_FEATURES[patch] if f in sources] or list(features.lines)
+        idw = []
+        for f in names:
+            d = sources[f][0][rows]
+            taper = np.ones_like(d) if f not in HEAD_RAYS else np.isfinite(d).astype(float)
+            idw.append(np.where(np.isfinite(d), taper / (np.where(np.isfinite(d), d, 0) ** 2 + eps2), 0.0))
+        idw = np.stack(idw, 1)
+        total = idw.sum(1, keepdims=True)
+        coef = member[rows, pi:pi + 1] * idw / np.maximum(total, 1e-300)
+        for k, f in enumerate(names):
+            _, vw, sl = sources[f]
+            W[np.ix_(rows, np.arange(sl.start, sl.stop))] += coef[:, k:k + 1] * vw[rows]
+    # head rays carry their taper inside the vertex weights: restore unit row sums
+    W /= np.maximum(W.sum(1, keepdims=True), 1e-12)
+
+    for isl in islands(features):
+        inside, wu, wl = _island_rows(nodes, features.lines[isl.upper].points,
+                                      features.lines[isl.lower].points)
+        if inside.any():
+            W[inside] = 0.0
+            su, sl_ = layout[isl.upper], layout[isl.lower]
+            W[np.ix_(inside, np.arange(su.start, su.stop))] += wu[inside]
+            W[np.ix_(inside, np.arange(sl_.start, sl_.stop))] += wl[inside]
+
+    fade = _fade(nodes, pts, size, grid_step)
+    W *= fade[:, None]
+    K = _membrane(pts, (gh, gw), grid_step, fade)
+    W += K @ (np.eye(len(pts)) - bilinear_matrix(pts, (gh, gw), grid_step) @ W)
+    # drop negligible weights, keeping each row's sum (a rigid shift stays rigid)
+    sums = W.sum(1, keepdims=True)
+    W[np.abs(W) < 1e-3 * np.maximum(np.abs(W).max(1, keepdims=True), 1e-12)] = 0.0
+    W *= sums / np.where(np.abs(W.sum(1, keepdims=True)) > 1e-12, W.sum(1, keepdims=True), 1.0)
+    return sp.csr_matrix(W.astype(np.float32)), K.astype(np.float32), (gh, gw)
+
+
+def bilinear_matrix(xy: np.ndarray, grid_shape: tuple[int, int], grid_step: int) -> sp.csr_matrix:
+    """The (len(xy) × nodes) matrix that interpolates a coarse-grid field bilinearly at xy."""
+    gh, gw = grid_shape
+    f = (xy + 0.5) / grid_step - 0.5 + 1
+    f[:, 0] = np.clip(f[:, 0], 0, gw - 1.001)
+    f[:, 1] = np.clip(f[:, 1], 0, gh - 1.001)
+    i0 = np.floor(f).astype(int)
+    t = f - i0
+    rows = np.repeat(np.arange(len(xy)), 4)
+    cols, vals = [], []
+    for dy in (0, 1):
+        for dx in (0, 1):
+            cols.append((i0[:, 1] + dy) * gw + i0[:, 0] + dx)
+            vals.append((t[:, 0] if dx else 1 - t[:, 0]) * (t[:, 1] if dy else 1 - t[:, 1]))
+    cols = np.stack(cols, 1).ravel()
+    vals = np.stack(vals, 1).ravel()
+    return sp.csr_matrix((vals, (rows, cols)), shape=(len(xy), gh * gw))
+
+
+def _grid_laplacian(grid_shape: tuple[int, int]) -> sp.csr_matrix:
+    gh, gw = grid_shape
+    def second_diff(n):
+        return sp.diags([np.ones(n - 1), -2 * np.ones(n), np.ones(n - 1)], [-1, 0, 1])
+    return (sp.kron(sp.eye(gh), second_diff(gw)) + sp.kron(second_diff(gh), sp.eye(gw))).tocsr()
+
+
+def _membrane(pts: np.ndarray, grid_shape: tuple[int, int], grid_step: int, fade: np.ndarray
+              ) -> np.ndarray:
+    """K (nodes × points): the smooth nodal field whose bilinear interpolation at the points
+    best matches given residuals there (least squares with a Laplacian penalty, pinned to zero
+    where the fade is zero, i.e. at the image border).
+
+    The coarse grid cannot follow features closer than a cell; K spreads what it misses.
+    """
+    A = bilinear_matrix(pts, grid_shape, grid_step)
+    L = _grid_laplacian(grid_shape)
+    pin = sp.diags(1e3 * (fade <= 0) + 1e-4)
+    M = (A.T @ A + 0.05 * (L.T @ L) + pin).tocsc()
+    return splu(M).solve(np.asarray(A.T.todense()))
+
+
+def _fade(nodes: np.ndarray, pts: np.ndarray, size: tuple[int, int], grid_step: int) -> np.ndarray:
+    """1 inside the features' hull, falling smoothly to exactly 0 a grid step from the border."""
+    width, height = size
+    hull = cv2.convexHull(pts.astype(np.float32)).reshape(-1, 2)
+    mask = np.full((height, width), 255, np.uint8)
+    cv2.fillConvexPoly(mask, np.round(hull).astype(np.int32), 0)
+    outside = cv2.distanceTransform(mask, cv2.DIST_L2, 5)
+    xi = np.clip(np.round(nodes[:, 0]).astype(int), 0, width - 1)
+    yi = np.clip(np.round(nodes[:, 1]).astype(int), 0, height - 1)
+    d_hull = outside[yi, xi].astype(np.float64)
+    d_border = np.minimum.reduce([nodes[:, 0], nodes[:, 1], width - 1 - nodes[:, 0],
+                                  height - 1 - nodes[:, 1]]) - grid_step
+    d_border = np.clip(d_border, 0.0, None)
+    return _smoothstep(d_border / np.maximum(d_border + d_hull, 1e-9))
+
+
+class FixWarper:
+    """Warps one base image to any target features of the same structure."""
+
+    def __init__(self, image: np.ndarray, features: FaceFeatures, grid_step: int = 8):
+        image = np.asarray(image)
+        if image.ndim not in (2, 3) or image.shape[0] < 2 or image.shape[1] < 2:
+            raise ShowFaceError(f"the base image must be H×W or H×W×3, got shape {image.shape}")
+        if grid_step < 1:
+            raise ShowFaceError(f"grid_step must be at least 1, got {grid_step}")
+        self.image = np.ascontiguousarray(image)
+        self.features = features
+        self.grid_step = int(grid_step)
+        h, w = image.shape[:2]
+        self.size = (w, h)
+        self.base_points = features.all_points()
+        self.W, self.K, (gh, gw) = build_weights(features, self.size, self.grid_step)
+        self.grid_shape = (gh, gw)
+        s = self.grid_step
+        gx = (np.arange(gw) - 1 + 0.5) * s - 0.5
+        gy = (np.arange(gh) - 1 + 0.5) * s - 0.5
+        self._nodes = np.stack(np.meshgrid(gx, gy), -1).astype(np.float32)  # (gh, gw, 2)
+        # coarse index of a pixel position: (x + 0.5)/s - 0.5 + 1
+        self._to_index = (np.float32(1.0 / s), np.float32(0.5 / s + 0.5))
+
+    def forward_field(self, target: FaceFeatures) -> np.ndarray:
+        """Base-side coarse displacement F (gh, gw, 2): where each base point goes."""
+        d = displacements(self.features, target).astype(np.float32)
+        return (self.W @ d).reshape(*self.grid_shape, 2)
+
+    def coarse_backward(self, target: FaceFeatures) -> np.ndarray:
+        """Destination-side coarse backward displacement B: x + B(x) is the source point."""
+        F = self.forward_field(target)
+        B = -F
+        scale, shift = self._to_index
+        for _ in range(FIXED_POINT_STEPS):
+            at = (self._nodes + B) * scale + shift
+            B = -cv2.remap(F, at[..., 0], at[..., 1], cv2.INTER_LINEAR,
+                           borderMode=cv2.BORDER_REPLICATE)
+        # the coarse B misses sharp changes between close features: spread the misses at the
+        # target points (K is built at the base points, close enough to correct in two steps)
+        q = target_points(self.features, target).astype(np.float32)
+        want = self.base_points.astype(np.float32) - q
+        qi = q * scale + shift
+        for _ in range(TARGET_CORRECTIONS):
+            got = cv2.remap(B, qi[None, :, 0], qi[None, :, 1], cv2.INTER_LINEAR,
+                            borderMode=cv2.BORDER_REPLICATE)[0]
+            B = B + (self.K @ (want - got)).reshape(B.shape)
+        return untangle(B, self.grid_step)
+
+    def _full_map(self, target: FaceFeatures) -> np.ndarray:
+        absolute = self._nodes + self.coarse_backward(target)
+        gh, gw = self.grid_shape
+        s = self.grid_step
+        full = cv2.resize(absolute, (gw * s, gh * s), interpolation=cv2.INTER_LINEAR)
+        w, h = self.size
+        return full[s:s + h, s:s + w]
+
+    def backward_map(self, target: FaceFeatures) -> tuple[np.ndarray, np.ndarray]:
+        """(map_x, map_y) float32: the base pixel each destination pixel samples."""
+        m = self._full_map(target)
+        return np.ascontiguousarray(m[..., 0]), np.ascontiguousarray(m[..., 1])
+
+    def warp(self, target: FaceFeatures) -> np.ndarray:
+        return cv2.remap(self.image, self._full_map(target), None, cv2.INTER_LINEAR,
+                         borderMode=cv2.BORDER_REPLICATE)
+
+
+def _folded_nodes(D: np.ndarray, min_det: float) -> np.ndarray:
+    """Nodes of grid cells whose mapped quad (identity + D, in cell units) has a corner with a
+    Jacobian below min_det; all four corners positive keeps the bilinear cell one-to-one."""
+    P = D.copy()
+    P[..., 0] += np.arange(D.shape[1])[None, :]
+    P[..., 1] += np.arange(D.shape[0])[:, None]
+    ex = P[:, 1:] - P[:, :-1]  # (gh, gw-1, 2)
+    ey = P[1:] - P[:-1]        # (gh-1, gw, 2)
+    cross = lambda a, b: a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    corners = [cross(ex[:-1], ey[:, :-1]), cross(ex[:-1], ey[:, 1:]),
+               cross(ex[1:], ey[:, :-1]), cross(ex[1:], ey[:, 1:])]
+    cell_bad = np.min(corners, axis=0) < min_det
+    bad = np.zeros(D.shape[:2], bool)
+    for dy in (0, 1):
+        for dx in (0, 1):
+            bad[dy:dy + cell_bad.shape[0], dx:dx + cell_bad.shape[1]] |= cell_bad
+    return bad
+
+
+def untangle(B: np.ndarray, grid_step: int, min_det: float = 0.15, rounds: int = 12) -> np.ndarray:
+    """Smooth the coarse backward field where it folds over (Jacobian det below min_det).
+
+    Feature points that swap places (marking noise, e.g. IMM's nose-bridge tops against the eye
+    corners in a turn) cannot all be met without a fold; a fold tears the image, a small miss
+    at those points does not. Cheap: it works on the coarse grid and stops when nothing folds.
+    """
+    for _ in range(rounds):
+        bad = _folded_nodes(B / grid_step, min_det)
+        if not bad.any():
+            break
+        mask = cv2.dilate(bad.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
+        smooth = cv2.GaussianBlur(B, (5, 5), 1.0, borderType=cv2.BORDER_REPLICATE)
+        B = np.where(mask[..., None], smooth, B)
+    return B
+
+
+def warp_image(image: np.ndarray, features: FaceFeatures, target: FaceFeatures,
+               grid_step: int = 8) -> np.ndarray:
+    """One-off warp of `image` from `features` to `target`."""
+    return FixWarper(image, features, grid_step).warp(target)
