@@ -1,6 +1,7 @@
 """The first-run project: the bundled demo character, or one made from skimage's astronaut."""
 from __future__ import annotations
 
+import json
 import shutil
 from pathlib import Path
 
@@ -13,6 +14,12 @@ from core.project.model import CharacterRef, ModelImage, Project
 
 
 def _demo_photo(demo: Path) -> Path | None:
+    try:
+        named = json.loads((demo / "character.json").read_text(encoding="utf-8")).get("image")
+    except (OSError, ValueError, AttributeError):
+        named = None
+    if named and (demo / named).is_file():
+        return demo / named
     for name in ("base.png", "base.jpg", "astronaut.png"):
         if (demo / name).is_file():
             return demo / name

@@ -1,0 +1,220 @@
+"""The feature editor: a list of the features (which are done) beside the canvas, and the
+marking actions (smooth, snap to edges, mirror, automatic first guess, regions overlay)."""
+from __future__ import annotations
+
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtGui import QAction, QKeySequence
+from PySide6.QtWidgets import QListWidget, QListWidgetItem, QSplitter, QVBoxLayout, QWidget
+
+from core.errors import ShowFaceError
+from core.face.editing import ReplaceLines
+from core.face.features import LINE_NAMES, POINT_FDPS, POINT_NAMES
+from core.project.photos import read_rgb
+from studio.editor import marking_ops
+from studio.editor.feature_canvas import FeatureCanvas
+
+DONE, TODO = "\u2713", "\u2003"
+
+
+class FeatureList(QListWidget):
+    """Every feature of Table 4-2; a tick for those marked on the current photo."""
+
+    def __init__(self, parent=None):
+        super().__init__(parent)
+        for name in LINE_NAMES + POINT_NAMES:
+            item = QListWidgetItem(name)
+            item.setData(Qt.ItemDataRole.UserRole, name)
+            if name in POINT_FDPS:
+                item.setToolTip(f"point, MPEG-4 FDP {POINT_FDPS[name]}")
+            self.addItem(item)
+        self.setMinimumWidth(150)
+
+    def set_done(self, done: set[str]) -> None:
+        for row in range(self.count()):
+            item = self.item(row)
+            name = item.data(Qt.ItemDataRole.UserRole)
+            item.setText(f"{DONE if name in done else TODO} {name}")
+
+    def current_name(self) -> str | None:
+        item = self.currentItem()
+        return None if item is None else item.data(Qt.ItemDataRole.UserRole)
+
+    def select_name(self, name: str | None) -> None:
+        for row in range(self.count()):
+            if self.item(row).data(Qt.ItemDataRole.UserRole) == name:
+                self.setCurrentRow(row)
+                return
+        self.setCurrentRow(-1)
+
+
+class FeatureEditor(QWidget):
+    image_shown = Signal(str)
+
+    def __init__(self, window, parent=None):
+        super().__init__(parent)
+        self.window_ = window
+        self.image_id: str | None = None
+        self.photo = None
+        self.list = FeatureList()
+        self.canvas = FeatureCanvas(window.push)
+        splitter = QSplitter()
+        splitter.addWidget(self.list)
+        splitter.addWidget(self.canvas)
+        splitter.setStretchFactor(1, 1)
+        layout = QVBoxLayout(self)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(splitter)
+        self.list.currentItemChanged.connect(lambda *_: self.canvas.select(self.list.current_name()))
+        self.canvas.feature_clicked.connect(self.list.select_name)
+        self.canvas.status.connect(window.status)
+        self.actions_ = self._make_actions()
+        self.addActions(self.actions_)
+
+    # --- actions --------------------------------------------------------------------------
+    def _make_actions(self) -> list[QAction]:
+        def act(text, key, slot, tip, checkable=False):
+            a = QAction(text, self)
+            a.setShortcut(QKeySequence(key))
+            a.setShortcutContext(Qt.ShortcutContext.WindowShortcut)
+            a.setToolTip(f"{tip} ({key})")
+            a.setStatusTip(tip)
+            a.setCheckable(checkable)
+            (a.toggled if checkable else a.triggered).connect(slot)
+            return a
+        self.smooth_action = act("Smooth", "S", lambda: self.smooth(False), "smooth the selected line")
+        self.smooth_all_action = act("Smooth all", "Shift+S", lambda: self.smooth(True), "smooth every line")
+        self.snap_action = act("Snap", "E", lambda: self.snap(False), "snap the selected line to edges")
+        self.snap_all_action = act("Snap all", "Shift+E", lambda: self.snap(True), "snap every line to edges")
+        self.mirror_action = act("Mirror", "M", self.mirror, "copy a left feature mirrored to the right")
+        self.detect_action = act("Guess", "D", self.detect, "automatic first guess of all features")
+        self.regions_action = act("Regions", "R", self.canvas.set_show_regions,
+                                  "show the facial regions and patches", checkable=True)
+        self.fit_action = act("Fit", "F", self.canvas.fit, "fit the photo in the view")
+        self.next_action = act("Next feature", "]", lambda: self._step(1), "select the next feature")
+        self.prev_action = act("Previous feature", "[", lambda: self._step(-1), "select the previous feature")
+        return [self.smooth_action, self.smooth_all_action, self.snap_action, self.snap_all_action,
+                self.mirror_action, self.detect_action, self.regions_action, self.fit_action,
+                self.next_action, self.prev_action]
+
+    def _step(self, delta: int) -> None:
+        row = (self.list.currentRow() + delta) % self.list.count()
+        self.list.setCurrentRow(row)
+
+    # --- the photo --------------------------------------------------------------------------
+    @property
+    def project(self):
+        return self.window_.project
+
+    def _notify(self, image_id: str):
+        return lambda name: self.project.events.features.emit(image_id, name)
+
+    def show_image(self, image_id: str | None) -> None:
+        self.image_id = image_id
+        if image_id is None:
+            self.photo = None
+            self.canvas.set_photo(None)
+            self.canvas.set_features(None, None)
+            self.list.set_done(set())
+            return
+        image = self.project.image(image_id)
+        try:
+            self.photo = read_rgb(self.project.path(image.image))
+        except ShowFaceError as exc:
+            self.photo = None
+            self.window_.status(str(exc))
+        self.canvas.set_photo(self.photo)
+        self.canvas.set_features(image.features, self._notify(image_id))
+        self.list.set_done(image.done())
+        self.image_shown.emit(image_id)
+
+    def on_features_changed(self, image_id: str, name: str) -> None:
+        if image_id != self.image_id:
+            return
+        self.canvas.redraw_feature(name)
+        if self.canvas.show_regions:
+            self.canvas.set_show_regions(True)
+        self.list.set_done(self.project.image(image_id).done())
+
+    # --- marking actions ------------------------------------------------------------------------
+    def _features(self):
+        return None if self.image_id is None else self.project.image(self.image_id).features
+
+    def _targets(self, every: bool) -> list[str]:
+        f = self._features()
+        if f is None:
+            return []
+        if every:
+            return [n for n in f.lines if len(f.lines[n].points) >= 2]
+        name = self.list.current_name()
+        return [name] if name in f.lines else []
+
+    def _replace(self, lines: dict, label: str, points: dict | None = None) -> None:
+        f = self._features()
+        command = ReplaceLines(f, lines, points, label=label, notify=self._notify(self.image_id))
+        if not command.is_empty:
+            self.window_.push(command)
+
+    def smooth(self, every: bool) -> None:
+        names = self._targets(every)
+        if not names:
+            self.window_.status("select a marked line first")
+            return
+        try:
+            f = self._features()
+            self._replace({n: marking_ops.smooth(n, f.lines[n]) for n in names},
+                          "smooth all lines" if every else f"smooth {names[0]}")
+        except ShowFaceError as exc:
+            self.window_.show_error(exc)
+            return
+        self.window_.status(f"smoothed {', '.join(names)}")
+
+    def snap(self, every: bool) -> None:
+        names = self._targets(every)
+        if not names or self.photo is None:
+            self.window_.status("select a marked line of a photo first")
+            return
+        f, image_id, photo = self._features().copy(), self.image_id, self.photo
+
+        def work(progress, cancelled):
+            out = {}
+            for k, n in enumerate(names):
+                if cancelled():
+                    return None
+                out[n] = marking_ops.snap(n, f.lines[n], photo, f)
+                progress((k + 1) / len(names))
+            return out
+
+        def done(lines):
+            if lines and image_id == self.image_id:
+                self._replace(lines, "snap all lines" if every else f"snap {names[0]}")
+                self.window_.status(f"snapped {len(lines)} line(s) to edges")
+        self.window_.runner.run("snapping to edges", work, on_done=done,
+                                on_error=self.window_.show_error)
+
+    def mirror(self) -> None:
+        name = self.list.current_name()
+        f = self._features()
+        if f is None or name not in f.lines:
+            self.window_.status("select a marked left (or right) line to mirror")
+            return
+        try:
+            target, line = marking_ops.mirror(f, name)
+        except ShowFaceError as exc:
+            self.window_.show_error(exc)
+            return
+        self._replace({target: line}, f"mirror {name} to {target}")
+        self.list.select_name(target)
+
+    def detect(self) -> None:
+        if self.photo is None:
+            self.window_.status("open a photo first")
+            return
+        image_id, photo = self.image_id, self.photo
+
+        def done(found):
+            if found is None or image_id != self.image_id:
+                return
+            self._replace(dict(found.lines), "automatic first guess", dict(found.points))
+            self.window_.status(f"first guess: {len(found.lines)} lines, {len(found.points)} points")
+        self.window_.runner.run("finding the face", marking_ops.detect, photo, on_done=done,
+                                on_error=self.window_.show_error)

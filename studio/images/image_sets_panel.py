@@ -1,0 +1,180 @@
+"""Model image sets: a model person's photos, each tagged with its state; import, tag, learn.
+
+Selecting a photo opens it in the feature editor. Learning runs on the task runner and adds
+the FTFs with one undoable command each.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from PySide6.QtCore import Qt, Signal
+from PySide6.QtWidgets import (QComboBox, QFileDialog, QHBoxLayout, QInputDialog, QPushButton,
+                               QTreeWidget, QTreeWidgetItem, QVBoxLayout, QWidget)
+
+from core.errors import ShowFaceError
+from core.face.features import LINE_NAMES, POINT_NAMES
+from core.project.commands import AddImage, PutFtf, RemoveImage, SetState
+from core.project.learning import default_transitions, learn_jobs, learning_jobs
+from core.project.photos import PHOTO_SUFFIXES, import_photo
+from core.project.states import SUGGESTED_STATES
+
+TOTAL = len(LINE_NAMES) + len(POINT_NAMES)
+
+
+class ImageSetsPanel(QWidget):
+    image_selected = Signal(str)
+
+    def __init__(self, window, parent=None):
+        super().__init__(parent)
+        self.window_ = window
+        self.tree = QTreeWidget()
+        self.tree.setHeaderLabels(["photo", "state", "marked"])
+        self.tree.setColumnWidth(0, 150)
+        self.state = QComboBox()
+        self.state.setEditable(True)
+        self.state.addItems(SUGGESTED_STATES)
+        self.state.setToolTip("the state this photo shows; type your own (viseme:NAME, expr:NAME)")
+        self.tag_button = QPushButton("Tag")
+        self.import_button = QPushButton("Import photos…")
+        self.remove_button = QPushButton("Remove")
+        self.learn_button = QPushButton("Learn FTFs")
+        self.learn_button.setToolTip("learn an FTF from neutral to every other tagged state")
+        row = QHBoxLayout()
+        row.addWidget(self.state, 1)
+        row.addWidget(self.tag_button)
+        buttons = QHBoxLayout()
+        for b in (self.import_button, self.remove_button, self.learn_button):
+            buttons.addWidget(b)
+        layout = QVBoxLayout(self)
+        layout.addWidget(self.tree, 1)
+        layout.addLayout(row)
+        layout.addLayout(buttons)
+        self.tree.currentItemChanged.connect(self._current_changed)
+        self.tag_button.clicked.connect(lambda: self.tag(self.state.currentText()))
+        self.import_button.clicked.connect(self.ask_import)
+        self.remove_button.clicked.connect(self.remove_current)
+        self.learn_button.clicked.connect(lambda: self.learn())
+
+    @property
+    def project(self):
+        return self.window_.project
+
+    # --- the tree ---------------------------------------------------------------------------
+    def refresh(self, *_args) -> None:
+        current = self.current_id()
+        self.tree.blockSignals(True)  # a refresh must not echo back as a selection
+        self.tree.clear()
+        for s in self.project.image_sets:
+            top = QTreeWidgetItem([s.name, "", f"{len(s.images)} photos"])
+            top.setFlags(top.flags() & ~Qt.ItemFlag.ItemIsSelectable)
+            self.tree.addTopLevelItem(top)
+            for im in s.images:
+                marked = f"{len(im.done())}/{TOTAL}" + (" ⚠" if im.problem else "")
+                item = QTreeWidgetItem([Path(im.image).name, im.state, marked])
+                item.setData(0, Qt.ItemDataRole.UserRole, im.id)
+                if im.problem:
+                    item.setToolTip(0, im.problem)
+                top.addChild(item)
+                if im.id == current:
+                    self.tree.setCurrentItem(item)
+            top.setExpanded(True)
+        self.tree.blockSignals(False)
+
+    def update_marked(self, image_id: str, _name: str = "") -> None:
+        item = self._item(image_id)
+        if item is not None:
+            im = self.project.image(image_id)
+            item.setText(2, f"{len(im.done())}/{TOTAL}" + (" ⚠" if im.problem else ""))
+
+    def _item(self, image_id: str) -> QTreeWidgetItem | None:
+        for i in range(self.tree.topLevelItemCount()):
+            top = self.tree.topLevelItem(i)
+            for j in range(top.childCount()):
+                if top.child(j).data(0, Qt.ItemDataRole.UserRole) == image_id:
+                    return top.child(j)
+        return None
+
+    def current_id(self) -> str | None:
+        item = self.tree.currentItem()
+        return None if item is None else item.data(0, Qt.ItemDataRole.UserRole)
+
+    def select(self, image_id: str) -> None:
+        item = self._item(image_id)
+        if item is not None:
+            self.tree.setCurrentItem(item)
+
+    def _current_changed(self, *_args) -> None:
+        image_id = self.current_id()
+        if image_id is not None:
+            self.state.setCurrentText(self.project.image(image_id).state)
+            self.image_selected.emit(image_id)
+
+    # --- actions ------------------------------------------------------------------------------
+    def ask_import(self) -> None:
+        files, _ = QFileDialog.getOpenFileNames(
+            self, "Import model photos", "", "Photos (" + " ".join(f"*{s}" for s in PHOTO_SUFFIXES) + ")")
+        if not files:
+            return
+        default = self.project.image_sets[-1].name if self.project.image_sets else "model1"
+        name, ok = QInputDialog.getText(self, "Image set", "Model person (image set):", text=default)
+        if ok and name.strip():
+            self.import_photos(files, name.strip())
+
+    def import_photos(self, files, set_name: str) -> list[str]:
+        """Import photos (IMM .jpg with .asf beside come with their landmarks); their ids."""
+        ids = []
+        stack = self.window_.undo_stack
+        stack.beginMacro(f"import {len(files)} photo(s)")
+        try:
+            for path in files:
+                try:
+                    entry = import_photo(self.project, path, set_name)
+                except ShowFaceError as exc:
+                    self.window_.show_error(exc)
+                    continue
+                self.window_.push(AddImage(self.project, set_name, entry))
+                ids.append(entry.id)
+        finally:
+            stack.endMacro()
+        self.window_.status(f"imported {len(ids)} photo(s) into {set_name}")
+        if ids:
+            self.select(ids[0])
+        return ids
+
+    def tag(self, state: str) -> None:
+        image_id = self.current_id()
+        if image_id is None:
+            return
+        try:
+            self.window_.push(SetState(self.project, image_id, state))
+        except ShowFaceError as exc:
+            self.window_.show_error(exc)
+
+    def remove_current(self) -> None:
+        image_id = self.current_id()
+        if image_id is not None:
+            self.window_.push(RemoveImage(self.project, image_id))
+
+    def learn(self, transitions: list[tuple[str, str]] | None = None) -> int | None:
+        """Learn FTFs on the task runner; the task id, or None when there is nothing to learn."""
+        transitions = transitions or default_transitions(self.project)
+        if not transitions:
+            self.window_.status("tag a neutral photo and another state of the same person first")
+            return None
+        try:
+            jobs = learning_jobs(self.project, transitions)
+        except ShowFaceError as exc:
+            self.window_.show_error(exc)
+            return None
+
+        def done(learned: dict) -> None:
+            if not learned:
+                return
+            stack = self.window_.undo_stack
+            stack.beginMacro(f"learn {len(learned)} FTF(s)")
+            for name, ftf in learned.items():
+                self.window_.push(PutFtf(self.project, name, ftf))
+            stack.endMacro()
+            self.window_.status(f"learned {', '.join(learned)}")
+        return self.window_.runner.run(f"learning {len(jobs)} FTF(s)", learn_jobs, jobs,
+                                       on_done=done, on_error=self.window_.show_error)

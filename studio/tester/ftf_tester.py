@@ -1,0 +1,164 @@
+"""FTF testing: a base photo, one amount slider per FTF, the transformed photo updating while a
+slider moves (through the slicer), the transformed features over it, and beside it the real
+photo of the target state when the project has one."""
+from __future__ import annotations
+
+import hashlib
+
+from PySide6.QtCore import Qt
+from PySide6.QtWidgets import (QComboBox, QGridLayout, QHBoxLayout, QLabel, QScrollArea, QSlider,
+                               QSplitter, QVBoxLayout, QWidget)
+
+from core.errors import ShowFaceError
+from core.project.photos import read_rgb
+from studio.editor.feature_items import FeatureItems
+from studio.editor.photo_view import PhotoView
+from studio.qimage import rgb_to_pixmap
+from studio.tester.slicer import FtfSlicer
+
+
+class FtfTester(QWidget):
+    def __init__(self, window, parent=None):
+        super().__init__(parent)
+        self.window_ = window
+        self.slicer = FtfSlicer(self)
+        self.base = QComboBox()
+        self.base.setToolTip("the photo the FTFs are applied to")
+        self.sliders: dict[str, QSlider] = {}
+        self.values: dict[str, QLabel] = {}
+        self.slider_box = QWidget()
+        self.slider_grid = QGridLayout(self.slider_box)
+        scroll = QScrollArea()
+        scroll.setWidgetResizable(True)
+        scroll.setWidget(self.slider_box)
+        scroll.setMaximumWidth(300)
+        self.result_view = PhotoView()
+        self.target_view = PhotoView()
+        self.result_caption = QLabel("transformed")
+        self.target_caption = QLabel("no real target photo")
+        self._overlay: dict[str, FeatureItems] = {}
+        self._photo = None
+        self._photo_id: str | None = None
+        self.last_result = None
+
+        left = QVBoxLayout()
+        left.addWidget(QLabel("Base photo"))
+        left.addWidget(self.base)
+        left.addWidget(QLabel("FTF amounts (%)"))
+        left.addWidget(scroll, 1)
+        views = QSplitter()
+        for caption, view in ((self.result_caption, self.result_view),
+                              (self.target_caption, self.target_view)):
+            box = QWidget()
+            col = QVBoxLayout(box)
+            col.setContentsMargins(0, 0, 0, 0)
+            col.addWidget(caption)
+            col.addWidget(view, 1)
+            views.addWidget(box)
+        layout = QHBoxLayout(self)
+        layout.addLayout(left)
+        layout.addWidget(views, 1)
+        self.base.currentIndexChanged.connect(lambda _i: self._base_changed())
+        self.slicer.ready.connect(self._show_result)
+        self.slicer.failed.connect(self.window_.status)
+
+    @property
+    def project(self):
+        return self.window_.project
+
+    # --- filling in from the project ------------------------------------------------------------
+    def refresh(self, *_args) -> None:
+        current = self.base.currentData()
+        self.base.blockSignals(True)
+        self.base.clear()
+        for im in self.project.images():
+            if im.features.lines:
+                self.base.addItem(f"{self.project.set_of(im.id).name} / {im.id} ({im.state})", im.id)
+        index = self.base.findData(current)
+        self.base.setCurrentIndex(index if index >= 0 else 0)
+        self.base.blockSignals(False)
+        self._rebuild_sliders()
+        self._base_changed()
+
+    def _rebuild_sliders(self) -> None:
+        old = {n: s.value() for n, s in self.sliders.items()}
+        while self.slider_grid.count():
+            self.slider_grid.takeAt(0).widget().deleteLater()
+        self.sliders.clear()
+        self.values.clear()
+        for row, name in enumerate(sorted(self.project.ftfs)):
+            slider = QSlider(Qt.Orientation.Horizontal)
+            slider.setRange(-50, 150)
+            slider.setValue(old.get(name, 0))
+            value = QLabel(f"{slider.value()}")
+            value.setMinimumWidth(30)
+            slider.valueChanged.connect(lambda v, lab=value: (lab.setText(str(v)), self.update_result()))
+            self.slider_grid.addWidget(QLabel(name), row, 0)
+            self.slider_grid.addWidget(slider, row, 1)
+            self.slider_grid.addWidget(value, row, 2)
+            self.sliders[name], self.values[name] = slider, value
+        self.slider_grid.setRowStretch(len(self.sliders), 1)
+
+    def _base_changed(self) -> None:
+        image_id = self.base.currentData()
+        self._photo, self._photo_id = None, image_id
+        if image_id is not None:
+            try:
+                self._photo = read_rgb(self.project.path(self.project.image(image_id).image))
+            except ShowFaceError as exc:
+                self.window_.status(str(exc))
+        self.result_view.set_photo(self._photo)
+        self.update_result()
+
+    def set_amount(self, name: str, percent: int) -> None:
+        self.sliders[name].setValue(percent)
+
+    # --- the live transform ----------------------------------------------------------------------
+    def _base_key(self, image_id: str) -> tuple:
+        f = self.project.image(image_id).features
+        digest = hashlib.sha1(f.all_points().tobytes() + ",".join(f.lines).encode()).hexdigest()
+        return (image_id, digest)
+
+    def update_result(self) -> int | None:
+        if self._photo is None or self._photo_id is None:
+            return None
+        terms = [(self.project.ftfs[n], s.value() / 100.0) for n, s in self.sliders.items()
+                 if n in self.project.ftfs]
+        features = self.project.image(self._photo_id).features
+        self._update_target()
+        return self.slicer.request(self._base_key(self._photo_id), self._photo, features, terms)
+
+    def _show_result(self, result) -> None:
+        self.last_result = result
+        self.result_view.photo_item.setPixmap(rgb_to_pixmap(result.image))
+        scene = self.result_view.scene()
+        for items in self._overlay.values():
+            items.clear()
+        self._overlay.clear()
+        radius = 2.0 / self.result_view.scale_factor
+        for name, line in result.features.lines.items():
+            self._overlay[name] = FeatureItems(scene, name)
+            self._overlay[name].draw_line(line, None, radius, False, show_marks=False)
+        for name, xy in result.features.points.items():
+            self._overlay[name] = FeatureItems(scene, name)
+            self._overlay[name].draw_point(xy, radius, False)
+
+    def _update_target(self) -> None:
+        """The real photo of the state the strongest FTF leads to, from the base's model person."""
+        strongest = max(self.sliders.items(), key=lambda kv: abs(kv[1].value()), default=None)
+        photo, caption = None, "no real target photo"
+        if strongest is not None and strongest[1].value() != 0 and self._photo_id is not None:
+            state = getattr(self.project.ftfs.get(strongest[0]), "state", None)
+            for im in self.project.set_of(self._photo_id).by_state(state or ""):
+                try:
+                    photo = read_rgb(self.project.path(im.image))
+                    caption = f"real {state}: {im.id}"
+                    break
+                except ShowFaceError:
+                    continue
+        if caption != self.target_caption.text():
+            self.target_caption.setText(caption)
+            self.target_view.set_photo(photo)
+
+    def shutdown(self) -> None:
+        self.slicer.shutdown()

@@ -1,0 +1,32 @@
+"""Driving the canvas like a user: mouse events at image points, sent to a view's viewport."""
+from __future__ import annotations
+
+from PySide6.QtCore import QEvent, QPointF, Qt
+from PySide6.QtGui import QMouseEvent
+from PySide6.QtWidgets import QApplication
+
+
+def send_mouse(view, kind, x, y, button=Qt.MouseButton.LeftButton,
+               modifiers=Qt.KeyboardModifier.NoModifier):
+    """One mouse event at image point (x, y), sent to the view's viewport like a real one."""
+    vp = view.viewport()
+    local = QPointF(view.mapFromScene(QPointF(x, y)))
+    held = Qt.MouseButton.NoButton if kind == QEvent.Type.MouseButtonRelease else button
+    if kind == QEvent.Type.MouseMove:
+        button = Qt.MouseButton.NoButton
+    event = QMouseEvent(kind, local, QPointF(vp.mapToGlobal(local.toPoint())), button, held, modifiers)
+    QApplication.sendEvent(vp, event)
+
+
+def click(view, x, y, button=Qt.MouseButton.LeftButton, modifiers=Qt.KeyboardModifier.NoModifier):
+    send_mouse(view, QEvent.Type.MouseButtonPress, x, y, button, modifiers)
+    send_mouse(view, QEvent.Type.MouseButtonRelease, x, y, button, modifiers)
+
+
+def drag(view, start, end, steps=4):
+    send_mouse(view, QEvent.Type.MouseButtonPress, *start)
+    for k in range(1, steps + 1):
+        t = k / steps
+        send_mouse(view, QEvent.Type.MouseMove, start[0] + (end[0] - start[0]) * t,
+                   start[1] + (end[1] - start[1]) * t)
+    send_mouse(view, QEvent.Type.MouseButtonRelease, *end)

@@ -1,0 +1,102 @@
+"""The feature editor driven through its real widgets: mouse events on the canvas viewport."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PySide6.QtCore import Qt
+
+from studio.editor import marking_ops
+
+from gui_driving import click, drag
+
+pytestmark = [pytest.mark.qt_log_level_fail("WARNING"),
+              pytest.mark.qt_log_ignore("propagateSizeHints")]
+
+NOSE = [(300.0, 200.0), (290.0, 260.0), (320.0, 290.0)]
+
+
+def _open_plain(window, plain_photo):
+    (image_id,) = window.images_panel.import_photos([plain_photo], "subject01")
+    editor = window.editor
+    assert editor.image_id == image_id and editor.photo.shape == (480, 640, 3)
+    assert not editor.canvas.photo_item.pixmap().isNull()
+    return image_id, editor
+
+
+def test_mark_drag_undo_redo(window, plain_photo):
+    image_id, editor = _open_plain(window, plain_photo)
+    features = window.project.image(image_id).features
+    editor.list.select_name("Nose")
+    assert editor.canvas.selected == "Nose"
+    for x, y in NOSE:
+        click(editor.canvas, x, y)
+    assert np.allclose(features.lines["Nose"].points, NOSE, atol=1.5)
+    assert "\u2713 Nose" in [editor.list.item(i).text() for i in range(editor.list.count())]
+    steps = window.undo_stack.count()
+
+    drag(editor.canvas, NOSE[1], (270.0, 250.0))
+    assert np.allclose(features.lines["Nose"].points[1], (270, 250), atol=1.5)
+    assert window.undo_stack.count() == steps + 1  # the whole drag is one command
+
+    window.undo_stack.undo()
+    assert np.allclose(features.lines["Nose"].points[1], NOSE[1], atol=1.5)
+    window.undo_stack.redo()
+    assert np.allclose(features.lines["Nose"].points[1], (270, 250), atol=1.5)
+
+    # a click on a segment inserts; a right-click deletes
+    mid = (features.lines["Nose"].points[0] + features.lines["Nose"].points[1]) / 2
+    click(editor.canvas, *mid)
+    assert len(features.lines["Nose"].points) == 4
+    click(editor.canvas, *mid, button=Qt.MouseButton.RightButton)
+    assert len(features.lines["Nose"].points) == 3
+    assert window.modified
+
+
+def test_named_point_and_selection_from_canvas(window, plain_photo):
+    image_id, editor = _open_plain(window, plain_photo)
+    editor.list.select_name("Chin")
+    click(editor.canvas, 320, 440)
+    features = window.project.image(image_id).features
+    assert np.allclose(features.points["Chin"], (320, 440), atol=1.5)
+    editor.list.select_name("Nose")
+    click(editor.canvas, 300, 200)
+    click(editor.canvas, 310, 280)
+    editor.list.select_name(None)
+    drag(editor.canvas, (320, 440), (322, 445))  # grabbing a point selects its feature
+    assert editor.list.current_name() == "Chin"
+
+
+@pytest.mark.skipif(not marking_ops.available("smooth"), reason="core.face.marking not there yet")
+def test_smooth_is_one_undoable_step(window, plain_photo):
+    image_id, editor = _open_plain(window, plain_photo)
+    features = window.project.image(image_id).features
+    editor.list.select_name("Nose")
+    for x, y in NOSE:
+        click(editor.canvas, x, y)
+    before = features.lines["Nose"].copy()
+    editor.smooth_action.trigger()
+    after = features.lines["Nose"].copy()
+    assert after != before and len(after.points) > len(before.points)
+    window.undo_stack.undo()
+    assert features.lines["Nose"] == before
+    window.undo_stack.redo()
+    assert features.lines["Nose"] == after
+
+
+def test_imm_photo_comes_marked_and_regions_show(window, imm):
+    (image_id,) = window.images_panel.import_photos([imm / "01-1m.jpg"], "subject01")
+    editor = window.editor
+    assert {"LeftEyeTop", "HighLipTop", "Chin"} <= window.project.image(image_id).done()
+    editor.regions_action.setChecked(True)
+    assert not editor.canvas._regions_item.pixmap().isNull()
+    editor.regions_action.setChecked(False)
+    assert editor.canvas._regions_item.pixmap().isNull()
+
+
+def test_zoom_and_fit(window, plain_photo):
+    _image_id, editor = _open_plain(window, plain_photo)
+    fitted = editor.canvas.scale_factor
+    editor.canvas.zoom(2.0)
+    assert editor.canvas.scale_factor == pytest.approx(fitted * 2)
+    editor.fit_action.trigger()
+    assert editor.canvas.scale_factor == pytest.approx(fitted)
