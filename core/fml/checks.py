@@ -12,7 +12,8 @@ from core.fml.templates import PLACEHOLDER, expand, placeholders, template_cycle
 
 
 def _pos(node: m.Node, attr: str | None = None) -> tuple[int | None, int | None]:
-    pos = getattr(node, "_attr_pos", {}).get(attr) if attr else None
+    where = getattr(node, "_where", None)
+    pos = where.attribute(attr) if attr and where is not None else None
     return pos or (node.line, node.col)
 
 
@@ -23,6 +24,7 @@ class _Checker:
         self.problems: list[Problem] = []
         self.events = doc.model.events
         self.templates = doc.model.templates
+        self.expanded: set = set()
 
     def add(self, message: str, node: m.Node, attr: str | None = None,
             at: m.Node | None = None) -> None:
@@ -136,8 +138,11 @@ class _Checker:
         for name in sorted(used - set(node.params)) if at is None else ():
             self.add(f"behaviour {node.name!r} does not give template parameter {name!r}", node,
                      None, at)
-        if not in_template and depth < 16 and self.cycle is None:
-            # check the template's values as this story behaviour fills them in
+        key = (node.name, tuple(sorted(node.params.items())))
+        if not in_template and depth < 16 and self.cycle is None and key not in self.expanded:
+            # check the template's values as this story behaviour fills them in (once per
+            # distinct set of parameters: the same parameters give the same values)
+            self.expanded.add(key)
             for child in expand(node, self.templates).children:
                 self.tree(child, at or node, depth + 1)
 

@@ -15,7 +15,7 @@ from lxml import etree
 
 from core.errors import Problem, ShowFaceError, ValidationError
 from core.fml import model as m
-from core.fml.source_map import SourceMap
+from core.fml.source_map import SourceMap, Where
 
 SCHEMA_PATH = Path(__file__).with_name("fml.rng")
 MAX_BYTES = 50 * 1024 * 1024
@@ -143,18 +143,16 @@ class _Builder:
             return None
         line, col = self._pos(el)
         node = cls(line=line, col=col)
-        node._attr_pos = {}
+        node._where = Where(self.smap, self.index[el])
         for name, value in el.attrib.items():
-            apos = self.smap.attribute(self.index[el], name) or (line, col)
             if name in cls.ATTRS:
                 setattr(node, name, value)
-                node._attr_pos[name] = apos
             elif cls is m.Behaviour and "}" not in name:
                 node.params[name] = value
-                node._attr_pos[name] = apos
             else:
                 known = ", ".join(cls.ATTRS) or "none"
-                self.problem(f"unknown attribute {name!r} on <{el.tag}> (allowed: {known})", apos)
+                self.problem(f"unknown attribute {name!r} on <{el.tag}> (allowed: {known})",
+                             node._where.attribute(name) or (line, col))
         for name in cls.REQUIRED:
             if el.get(name) is None:
                 self.problem(f"<{el.tag}> needs a {name!r} attribute", (line, col))

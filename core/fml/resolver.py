@@ -33,7 +33,7 @@ from core.fml.timeline import ResolvedMove, Timeline
 
 DEFAULT_MOVE_MS = 1000.0
 DEFAULT_FPS = 25.0
-LOOP_HORIZON_MS = 600_000.0
+LOOP_HORIZON_MS = 60_000.0
 MAX_ITERATIONS = 100_000
 INF = math.inf
 

@@ -11,6 +11,7 @@ import bisect
 import re
 
 _TOKEN = re.compile(r"<!--.*?-->|<!\[CDATA\[.*?\]\]>|<\?.*?\?>|<!|<([A-Za-z_][\w.\-:]*)", re.S)
+_START_TAG = re.compile(r"""<(?:[^>"']|"[^"]*"|'[^']*')*>?""")
 _ATTR = re.compile(r"""\s([A-Za-z_][\w.\-:]*)\s*=\s*("[^"]*"|'[^']*')""")
 
 
@@ -42,14 +43,20 @@ class SourceMap:
         return self.element(index)
 
     def _tag_end(self, start: int) -> int:
-        quote = None
-        for i in range(start, len(self.text)):
-            ch = self.text[i]
-            if quote:
-                if ch == quote:
-                    quote = None
-            elif ch in "\"'":
-                quote = ch
-            elif ch == ">":
-                return i + 1
-        return len(self.text)
+        return _START_TAG.match(self.text, start).end()
+
+
+class Where:
+    """A node's place in its source, looked up only when a message needs it. Copies of a node
+    (template expansion) share it rather than copying the whole source map."""
+
+    __slots__ = ("smap", "index")
+
+    def __init__(self, smap: SourceMap, index: int):
+        self.smap, self.index = smap, index
+
+    def __deepcopy__(self, memo) -> "Where":
+        return self
+
+    def attribute(self, name: str) -> tuple[int, int] | None:
+        return self.smap.attribute(self.index, name)

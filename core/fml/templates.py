@@ -29,6 +29,16 @@ def placeholders(template: m.Template) -> set[str]:
     return found
 
 
+def clone(node: m.Node) -> m.Node:
+    """A copy of a subtree (faster than deepcopy; attribute values are immutable strings)."""
+    new = copy.copy(node)
+    if hasattr(node, "children"):
+        new.children = [clone(c) for c in node.children]
+    if isinstance(node, m.Behaviour):
+        new.params = dict(node.params)
+    return new
+
+
 def substitute(text: str, params: dict[str, str]) -> str:
     return PLACEHOLDER.sub(lambda mt: params.get(mt.group(1), mt.group(0)), text)
 
@@ -39,7 +49,7 @@ def expand(behaviour: m.Behaviour, templates: dict[str, m.Template]) -> m.Seq:
     if template is None:
         raise ShowFaceError(f"behaviour names no template {behaviour.name!r}",
                             line=behaviour.line, col=behaviour.col)
-    children = [copy.deepcopy(c) for c in template.children]
+    children = [clone(c) for c in template.children]
     stack: list[m.Node] = list(children)
     while stack:
         node = stack.pop()

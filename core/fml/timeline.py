@@ -118,7 +118,8 @@ class Timeline:
                          talks=tuple(talks), waiting=waiting)
 
     def frame_times(self, fps: float | None = None) -> np.ndarray:
-        """The instants of frames 0..N-1 covering the timeline at `fps` (default its own)."""
+        """The instants of the frames that start before the timeline ends (at least one), at
+        `fps` (default its own) — the same count as the speech track's."""
         fps = fps or self.fps
-        count = int(np.floor(self.duration_ms * fps / 1000.0 + 1e-9)) + 1
+        count = max(1, int(np.ceil(self.duration_ms * fps / 1000.0 - 1e-6)))
         return np.arange(count) * 1000.0 / fps
