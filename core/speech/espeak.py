@@ -113,12 +113,15 @@ class _Engine:
         while events[i].type != _EVENT_LIST_TERMINATED:
             ev = events[i]
             label = ev.id.string.decode("ascii", "replace") if ev.type == _EVENT_PHONEME else ""
-            self._events.append((ev.type, ev.audio_position, ev.text_position, ev.length, label))
+            # `sample` is the same position to the sample (audio_position is truncated to ms)
+            ms = 1000.0 * ev.sample / self.sample_rate
+            pos = ms if abs(ms - ev.audio_position) <= 2.0 else float(ev.audio_position)
+            self._events.append((ev.type, pos, ev.text_position, ev.length, label))
             i += 1
         return 0
 
     def speak(self, text: str) -> tuple[np.ndarray, list[tuple[int, int, int, int, str]]]:
-        """Int16 samples and raw events (type, audio ms, text position, length, label)."""
+        """Int16 samples and raw events (type, audio position in ms, text position, length, label)."""
         self._chunks, self._events = [], []
         data = text.encode("utf-8") + b"\0"
         buf = ctypes.create_string_buffer(data, len(data))
@@ -157,9 +160,15 @@ def _languages(ptr: int | None) -> list[str]:
     return out
 
 
-@functools.lru_cache(maxsize=1)
+_ENGINE: list[_Engine] = []
+
+
 def _engine() -> _Engine:
-    return _Engine()
+    """The one engine of the process, made on first use (under the lock: it is global state)."""
+    with _LOCK:
+        if not _ENGINE:
+            _ENGINE.append(_Engine())
+        return _ENGINE[0]
 
 
 @functools.lru_cache(maxsize=1)
