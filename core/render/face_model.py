@@ -1,8 +1,14 @@
 """A character's face in output pixels: face state -> target features -> warped photo.
 
-This is the render side's one door to core.face (FTF library, FIX warp, newly appeared areas).
-While those are not importable it uses core.render.face_standin (MPEG-4 FAP semantics and a
-coarse inverse-distance warp).
+This is the render side's one door to core.face:
+* target features: the character's FTF library (core.face.ftf). Each FTF's displacement on the
+  base (eq. 4.10's normalized M) is computed once, so a frame's talking + expression mix
+  (eq. 4.11) is a weighted sum; a head turn on top of a mix goes through core.face.ftf.apply_mix
+  and its perspective calibration (eq. 4.12). States the library lacks (and blinks, roll) fall
+  back to MPEG-4 FAP semantics (core.render.face_standin).
+* the warp: core.face.warp.FixWarper, built on the face's region of interest only (the face
+  plus a margin; the FIX field is zero at its border, so the rest of the frame is the photo).
+While core.face is not importable, the stand-in warp (core.render.face_standin) is used.
 """
 from __future__ import annotations
 
@@ -10,35 +16,154 @@ import numpy as np
 
 from core.face.features import FaceFeatures
 from core.fml.state import FaceState
-from core.render import face_standin
+from core.render import face_standin, parts
+
+HEAD_KEYS = {"yaw": ("head:yaw+30", "head:yaw-30", 30.0),
+             "pitch": ("head:pitch+20", "head:pitch-20", 20.0)}
+
+
+def face_roi(features: FaceFeatures, width: int, height: int, margin: float = 0.6):
+    """(x0, y0, x1, y1): the features' box grown by `margin` of its size on every side."""
+    pts = features.all_points()
+    lo, hi = pts.min(0), pts.max(0)
+    pad = margin * (hi - lo)
+    x0, y0 = np.floor(np.maximum(lo - pad, 0)).astype(int)
+    x1, y1 = np.ceil(np.minimum(hi + pad, [width, height])).astype(int)
+    return int(x0), int(y0), int(x1), int(y1)
 
 
 class FaceModel:
-    def __init__(self, character, image: np.ndarray, features: FaceFeatures):
+    def __init__(self, character, image: np.ndarray, features: FaceFeatures, library=None):
         self.character = character
         self.image = image
         self.features = features
         self.frame = face_standin.FaceFrame(features)
-        self._base_points = features.all_points()
-        self._warper = face_standin.CoarseWarper(image, features, self.frame)
         self.in_mouth = character.in_mouth_image
+        self._ftf = parts._module("core.face.ftf")
+        warp = parts._module("core.face.warp")
+        self.library = library if library is not None else _load_library(character, features)
+        self._disp = {}
+        if self._ftf is not None:
+            for key, ftf in self.library.items():
+                self._disp[key] = _flat(self._ftf.displacement(ftf, features), features)
+        self._semantic: dict[str, np.ndarray] = {}
+        h, w = image.shape[:2]
+        self.roi = face_roi(features, w, h)
+        x0, y0, x1, y1 = self.roi
+        crop = np.ascontiguousarray(image[y0:y1, x0:x1])
+        local = features.transformed(lambda p: p - np.array([x0, y0]))
+        self._base_points = features.all_points()
+        if warp is not None:
+            step = max(4, int(round(0.12 * self.frame.es)))  # a few cells across an eye
+            self._warper = warp.FixWarper(crop, local, grid_step=step)
+            self._real_warp = True
+        else:
+            self._warper = face_standin.CoarseWarper(crop, local, face_standin.FaceFrame(local))
+            self._real_warp = False
         # a base photo with the lips apart already shows its own mouth: the warp stretches it
         self._fill = mouth_opening(features) < 0.02 * self.frame.es
 
-    def target(self, state: FaceState) -> FaceFeatures:
-        return face_standin.target_features(self.features, self.frame, state.visemes,
-                                            state.expressions, state.head, state.faps)
+    # ---- target features --------------------------------------------------------------------
+    def _delta(self, key: str, kind: str, name: str) -> np.ndarray:
+        """Displacement of one state at full amount: from the library, else by FAP semantics."""
+        if key in self._disp:
+            return self._disp[key]
+        if key not in self._semantic:
+            vis = {name: 1.0} if kind == "viseme" else {}
+            expr = {name: 1.0} if kind == "expr" else {}
+            tgt = face_standin.target_features(self.features, self.frame, vis, expr, {}, {})
+            self._semantic[key] = tgt.all_points() - self._base_points
+        return self._semantic[key]
 
+    def target(self, state: FaceState) -> FaceFeatures:
+        terms = [(f"viseme:{v}", "viseme", v, w) for v, w in state.visemes.items()
+                 if v != "NULL" and w]
+        terms += [(f"expr:{e}", "expr", e, a) for e, a in state.expressions.items() if a]
+        semantic = np.zeros_like(self._base_points)
+        lib_terms = []
+        for key, kind, name, amount in terms:
+            if key in self._disp:
+                lib_terms.append((key, amount))
+            else:
+                semantic += amount * self._delta(key, kind, name)
+        pts = self._base_points + semantic
+        for key, amount in lib_terms:
+            pts = pts + amount * self._disp[key]
+        head_left = dict(state.head)
+        calibrated = False
+        for axis, (pos, neg, deg) in HEAD_KEYS.items():
+            angle = head_left.get(axis, 0.0)
+            key = pos if angle > 0 else neg
+            if not angle or key not in self._disp:
+                continue
+            amount = abs(angle) / deg
+            if lib_terms and not calibrated:  # eq. 4.12: the turn calibrated to the mix
+                mix = [(self.library[k], a) for k, a in lib_terms]
+                turned = self._ftf.apply_mix(self.features, mix, (self.library[key], amount))
+                pts = _flat(turned, self.features) + semantic
+                calibrated = True
+            else:
+                pts = pts + amount * self._disp[key]
+            head_left.pop(axis)
+        out = _unflat(pts, self.features)
+        rest = {k: v for k, v in head_left.items() if v}
+        if rest or state.faps:
+            out = face_standin.target_features(out, self.frame, {}, {}, rest, state.faps)
+        return out
+
+    # ---- the frame ----------------------------------------------------------------------
     def render(self, target: FaceFeatures) -> np.ndarray:
-        out = self._warper.warp(self._base_points, target.all_points())
+        x0, y0, x1, y1 = self.roi
+        local = target.transformed(lambda p: p - np.array([x0, y0]))
+        if self._real_warp:
+            patch = self._warper.warp(local)
+        else:
+            patch = self._warper.warp(self._warper_base(), local.all_points())
+        out = self.image.copy()
+        out[y0:y1, x0:x1] = patch
         return face_standin.fill_mouth(out, target, self.in_mouth) if self._fill else out
 
-    def mouth_opening(self, features: FaceFeatures) -> float:
-        """Inner-lip gap at the middle of the mouth, in pixels (for lip-sync measurement)."""
-        return mouth_opening(features)
+    def _warper_base(self) -> np.ndarray:
+        x0, y0 = self.roi[:2]
+        return self._base_points - np.array([x0, y0])
+
+
+def _flat(f: FaceFeatures, like: FaceFeatures) -> np.ndarray:
+    """Points of `f` in `like`'s order (FaceFeatures.all_points); missing ones are zero."""
+    parts_ = []
+    from core.face.features import LINE_NAMES, POINT_NAMES
+    for n in LINE_NAMES:
+        if n in like.lines:
+            parts_.append(f.lines[n].points if n in f.lines else np.zeros_like(like.lines[n].points))
+    for n in POINT_NAMES:
+        if n in like.points:
+            parts_.append((f.points[n] if n in f.points else np.zeros(2))[None])
+    return np.concatenate(parts_)
+
+
+def _unflat(pts: np.ndarray, like: FaceFeatures) -> FaceFeatures:
+    from core.face.features import LINE_NAMES, POINT_NAMES
+    out = like.copy()
+    i = 0
+    for n in LINE_NAMES:
+        if n in out.lines:
+            k = len(out.lines[n].points)
+            out.lines[n].points = pts[i:i + k].copy()
+            i += k
+    for n in POINT_NAMES:
+        if n in out.points:
+            out.points[n] = pts[i].copy()
+            i += 1
+    return out
+
+
+def _load_library(character, features) -> dict:
+    from core.character.ftf_library import load_library
+    return load_library(character)
 
 
 def mouth_opening(features: FaceFeatures) -> float:
+    """Inner-lip gap at the middle of the mouth, in pixels (for lip-sync measurement)."""
     top, bottom = features.lines.get("HighLipBottom"), features.lines.get("LowLipTop")
     if top is None or bottom is None:
         return 0.0
