@@ -53,11 +53,11 @@ class MainWindow(QMainWindow):
         self.undo_view = QUndoView(self.undo_stack)
         self.undo_dock = self.add_dock(self.undo_view, "History", Qt.DockWidgetArea.LeftDockWidgetArea)
         self.images_panel.image_selected.connect(self.show_image)
-        self.tabs.currentChanged.connect(lambda i: i == 1 and self.tester.refresh())
+        self.tabs.currentChanged.connect(self._tab_changed)
 
         self.progress = TaskProgress(self.runner)
         self.statusBar().addPermanentWidget(self.progress)
-        self.undo_stack.cleanChanged.connect(lambda _c: self._update_title())
+        self.undo_stack.cleanChanged.connect(self._clean_changed)
         self._make_menus()
         self.autosave_timer = QTimer(self)
         self.autosave_timer.setInterval(autosave_ms)
@@ -217,6 +217,13 @@ class MainWindow(QMainWindow):
             except OSError as exc:
                 self.status(f"autosave failed: {exc}")
 
+    def _clean_changed(self, _clean: bool) -> None:
+        self._update_title()
+
+    def _tab_changed(self, index: int) -> None:
+        if self.tabs.widget(index) is self.tester:
+            self.tester.refresh()
+
     def _update_title(self) -> None:
         where = f" — {self.project.folder}" if self.project.folder else ""
         self.setWindowTitle(f"ShowFace Studio — {self.project.name}[*]{where}")
@@ -305,6 +312,10 @@ class MainWindow(QMainWindow):
 
     def shutdown(self) -> None:
         """Stop the timer and every worker thread (waits for them)."""
+        if getattr(self, "_shut_down", False):
+            return
+        self._shut_down = True
         self.autosave_timer.stop()
+        self.undo_stack.cleanChanged.disconnect(self._clean_changed)
         self.runner.shutdown()
         self.tester.shutdown()
