@@ -7,6 +7,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 import wave
 from pathlib import Path
@@ -64,11 +65,14 @@ def run_say(args) -> int:
 
 def _list_voices() -> int:
     from core.speech.espeak import list_variants, list_voices  # noqa: PLC0415
-    for v in list_voices():
-        langs = ",".join(v.languages)
-        print(f"espeak:{v.name:<18} {v.title:<36} {langs}")
-    print("variants (append as +NAME, e.g. espeak:en-us+f3): " + " ".join(list_variants()))
-    print("a diphone voice folder (from `showface voice build`) is a voice too")
+    lines = [f"espeak:{v.name:<18} {v.title:<36} {','.join(v.languages)}" for v in list_voices()]
+    lines.append("variants (append as +NAME, e.g. espeak:en-us+f3): " + " ".join(list_variants()))
+    lines.append("a diphone voice folder (from `showface voice build`) is a voice too")
+    try:
+        print("\n".join(lines))
+        sys.stdout.flush()
+    except BrokenPipeError:   # `showface say --list-voices | head` closed the pipe: not an error
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - keeps Python's exit flush quiet
     return 0
 
 

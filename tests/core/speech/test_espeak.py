@@ -137,3 +137,22 @@ def test_threads_share_the_engine_safely():
     for th in threads:
         th.join()
     assert got == expected
+
+
+def test_sound_stops_and_starts_at_the_pause_boundaries():
+    """Where the energy envelope falls silent and comes back, against the pause's own times."""
+    u = EspeakVoice().synthesize("Ah. Oh, I see. You are here. Mama, go away. Ooh, aha, okay. So, then.")
+    sr, audio = u.sample_rate, u.audio.astype(np.float64)
+    env = np.sqrt(np.convolve(audio ** 2, np.ones(110) / 110, "same"))   # 5 ms window
+    threshold = 0.05 * np.median(env[env > 0.01])
+    offsets, onsets = [], []
+    for p in u.phonemes[1:-1]:
+        if not p.symbol.startswith("_") or p.end_ms - p.start_ms < 50:
+            continue
+        a, b = int((p.start_ms - 100) * sr / 1000), int((p.end_ms + 100) * sr / 1000)
+        quiet = np.flatnonzero(env[a:b] < threshold)
+        offsets.append(1000 * (a + quiet[0]) / sr - p.start_ms)
+        onsets.append(1000 * (a + quiet[-1] + 1) / sr - p.end_ms)
+    assert len(offsets) >= 8
+    assert np.max(np.abs(offsets)) < 6.0, offsets        # speech ends where the pause begins
+    assert np.median(np.abs(onsets)) < 6.0, onsets       # and mostly starts where it ends
