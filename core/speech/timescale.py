@@ -39,8 +39,8 @@ def time_stretch(audio: np.ndarray, sample_rate: int, n_out: int, *, frame_ms: f
     n = max(16, int(round(frame_ms * sample_rate / 1000)) // 2 * 2)
     hop = n // 2
     tol = max(1, int(round(search_ms * sample_rate / 1000)))
-    window = np.hanning(n + 2)[1:-1].astype(np.float32)   # periodic-like: sums to ~1 at 50 %
-    window /= (window[:hop] + window[hop:]).mean()
+    # periodic Hann: w[i] + w[i + n/2] = 1 exactly, so overlap-add keeps the level
+    window = (0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n)).astype(np.float32)
 
     # frame k is centred on output sample k·hop and read around input sample k·hop / factor
     n_frames = int(np.ceil(n_out / hop)) + 2
