@@ -210,9 +210,9 @@ def resolve_voice(voice: str) -> str:
     if plus:
         variants = list_variants()
         if variant not in variants:
+            common = ", ".join(v for v in variants if re.fullmatch(r"[fm]\d", v))
             raise ShowFaceError(f"eSpeak NG has no voice variant {variant!r}",
-                                hint="variants include " + ", ".join(
-                                    v for v in variants if re.fullmatch(r"[fm]\d", v)) + ", klatt, whisper")
+                                hint=f"variants include {common}, klatt, whisper")
         return f"{match.name}+{variant}"
     return match.name
 
