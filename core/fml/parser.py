@@ -88,12 +88,10 @@ def _refuse_dtd(text: str, smap: SourceMap, file: str) -> None:
 
 
 def _syntax_problems(exc: etree.XMLSyntaxError, file: str) -> list[Problem]:
-    entries = [e for e in exc.error_log if e.level_name in ("ERROR", "FATAL")]
-    if not entries:
-        line, col = exc.position if exc.position else (None, None)
-        return [Problem(f"malformed XML: {exc.msg}", file, line, col)]
-    return [Problem(f"malformed XML: {e.message}", file, e.line or None, e.column or None)
-            for e in entries[:1]]  # libxml2 stops at the first fatal error; later ones echo it
+    # the exception's own position and message: lxml's error_log may hold earlier parses' entries
+    line, col = exc.position if exc.position else (exc.lineno, None)
+    message = re.sub(r", line \d+, column \d+$", "", exc.msg or "not well-formed")
+    return [Problem(f"malformed XML: {message}", file, line or None, col or None)]
 
 
 class _Builder:
