@@ -52,6 +52,7 @@ class MainWindow(QMainWindow):
                                          Qt.DockWidgetArea.LeftDockWidgetArea)
         self.undo_view = QUndoView(self.undo_stack)
         self.undo_dock = self.add_dock(self.undo_view, "History", Qt.DockWidgetArea.LeftDockWidgetArea)
+        self.images_dock.setMinimumWidth(320)
         self.images_panel.image_selected.connect(self.show_image)
         self.tabs.currentChanged.connect(self._tab_changed)
 

@@ -31,11 +31,8 @@ def check_state(tag: str, source: str | None = None) -> str:
 
 
 def ftf_name(src: str, dst: str) -> str:
-    """The library name (and file stem) of an FTF: `expr_smile` when learned from neutral,
-    else `SRC__to__DST`."""
-    def safe(state: str) -> str:
-        return state.replace(":", "_")
-    return safe(dst) if src == "neutral" else f"{safe(src)}__to__{safe(dst)}"
+    """The library name of an FTF: the destination state when learned from neutral."""
+    return dst if src == "neutral" else f"{src}->{dst}"
 
 
 def imm_state(filename: str) -> str:

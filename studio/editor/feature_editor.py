@@ -28,6 +28,7 @@ class FeatureList(QListWidget):
                 item.setToolTip(f"point, MPEG-4 FDP {POINT_FDPS[name]}")
             self.addItem(item)
         self.setMinimumWidth(150)
+        self.setMaximumWidth(210)
 
     def set_done(self, done: set[str]) -> None:
         for row in range(self.count()):
@@ -61,6 +62,7 @@ class FeatureEditor(QWidget):
         splitter.addWidget(self.list)
         splitter.addWidget(self.canvas)
         splitter.setStretchFactor(1, 1)
+        splitter.setSizes([170, 1000])
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(splitter)

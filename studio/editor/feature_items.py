@@ -80,10 +80,12 @@ class FeatureItems:
         controls = set(line.control)
         dots, squares = QPainterPath(), QPainterPath()
         r = radius * (1.0 if selected else 0.7)
+        # other lines show only their control points once dense (smoothed): less clutter
+        every = selected or len(line.points) <= 12
         for i, (x, y) in enumerate(line.points):
             if i in controls:
                 squares.addRect(QRectF(x - r * 1.3, y - r * 1.3, r * 2.6, r * 2.6))
-            else:
+            elif every:
                 dots.addEllipse(QPointF(x, y), r, r)
         self._add(dots, _pen(QColor("black"), 1), QBrush(colour), z=3)
         self._add(squares, _pen(QColor("black"), 1), QBrush(QColor("white") if selected else colour), z=4)

@@ -29,7 +29,8 @@ class ImageSetsPanel(QWidget):
         self.window_ = window
         self.tree = QTreeWidget()
         self.tree.setHeaderLabels(["photo", "state", "marked"])
-        self.tree.setColumnWidth(0, 150)
+        self.tree.setColumnWidth(0, 140)
+        self.tree.setColumnWidth(1, 90)
         self.state = QComboBox()
         self.state.setEditable(True)
         self.state.addItems(SUGGESTED_STATES)

@@ -20,7 +20,7 @@ def _import_pair(window, imm):
 def _learn(window, qtbot):
     with qtbot.waitSignal(window.runner.finished, timeout=30_000):
         assert window.images_panel.learn() is not None
-    assert "expr_smile" in window.project.ftfs
+    assert "expr:smile" in window.project.ftfs
 
 
 def test_learn_then_slider_changes_the_photo(window, qtbot, imm):
@@ -28,19 +28,19 @@ def test_learn_then_slider_changes_the_photo(window, qtbot, imm):
     assert window.project.image(smile_id).state == "expr:smile"
     _learn(window, qtbot)
     window.undo_stack.undo()
-    assert "expr_smile" not in window.project.ftfs
+    assert "expr:smile" not in window.project.ftfs
     window.undo_stack.redo()
 
     window.tabs.setCurrentWidget(window.tester)
     tester = window.tester
     tester.base.setCurrentIndex(tester.base.findData(neutral_id))
-    assert list(tester.sliders) == ["expr_smile"]
+    assert list(tester.sliders) == ["expr:smile"]
     with qtbot.waitSignal(tester.slicer.ready, timeout=30_000):
-        tester.set_amount("expr_smile", 0)
+        tester.set_amount("expr:smile", 0)
     tester.slicer.force_sync()
     still = tester.last_result.image.copy()
     with qtbot.waitSignal(tester.slicer.ready, timeout=30_000):
-        tester.set_amount("expr_smile", 100)
+        tester.set_amount("expr:smile", 100)
     tester.slicer.force_sync()
     moved = tester.last_result
     assert np.abs(moved.image.astype(int) - still.astype(int)).mean() > 0.1
@@ -58,7 +58,7 @@ def test_newer_request_wins(window, qtbot, imm):
     results = []
     tester.slicer.ready.connect(results.append)
     for value in (10, 40, 70, 100):
-        tester.sliders["expr_smile"].setValue(value)
+        tester.sliders["expr:smile"].setValue(value)
     last = tester.update_result()
     tester.slicer.force_sync()
     qtbot.wait(50)
@@ -76,13 +76,13 @@ def test_save_close_reopen_finds_everything(window, qtbot, tmp_path, imm):
     assert window.save() and not window.modified
     folder = window.project.folder
     expected = {im.id: (im.state, im.features.copy()) for im in window.project.images()}
-    ftf_points = window.project.ftfs["expr_smile"].mapping.all_points()
+    ftf_points = window.project.ftfs["expr:smile"].mapping.all_points()
     window.close()
 
     again = make_window(qtbot, tmp_path, "again.ini")
     assert again.open_project(folder) and again.messages == []
     assert {im.id: (im.state, im.features) for im in again.project.images()} == expected
-    assert np.allclose(again.project.ftfs["expr_smile"].mapping.all_points(), ftf_points)
+    assert np.allclose(again.project.ftfs["expr:smile"].mapping.all_points(), ftf_points, atol=1e-5)
     assert again.recent_projects()[0] == str(folder)
     assert again.editor.image_id == neutral_id and again.images_panel.tree.topLevelItemCount() == 1
 

@@ -101,8 +101,8 @@ def test_structure_commands_undo(project):
     assert project.image(image_id).state == "head:yaw+30"
     stack.push(RemoveImage(project, image_id))
     assert len(project.images()) == 1
-    stack.push(PutFtf(project, "expr_smile", {"kind": "test"}))
-    assert "expr_smile" in project.ftfs
+    stack.push(PutFtf(project, "expr:smile", {"kind": "test"}))
+    assert "expr:smile" in project.ftfs
     stack.undo(), stack.undo(), stack.undo()
     assert project.image(image_id).state == "expr:smile" and not project.ftfs
     assert seen.count("subject01") == 4
@@ -112,7 +112,7 @@ def test_state_tags():
     assert check_state("head:yaw-30") == "head:yaw-30"
     with pytest.raises(ShowFaceError):
         check_state("happy")
-    assert ftf_name("neutral", "expr:smile") == "expr_smile"
+    assert ftf_name("neutral", "expr:smile") == "expr:smile"
     assert imm_state("07-3f.jpg") == "head:yaw-30"
 
 
@@ -132,13 +132,14 @@ def test_learn_ftf_from_imm_pair_saves_and_loads(project):
     assert default_transitions(project) == [("neutral", "expr:smile")]
     seen = []
     learned = learn_jobs(learning_jobs(project, default_transitions(project)), progress=seen.append)
-    assert list(learned) == ["expr_smile"] and seen == [1.0]
+    assert list(learned) == ["expr:smile"] and seen == [1.0]
     assert learn_jobs(learning_jobs(project, [("neutral", "expr:smile")]), cancelled=lambda: True) == {}
     project.ftfs.update(learned)
     store.save(project)
+    assert (project.folder / "ftf" / "expr_smile.json").is_file()  # a character's library layout
     again = store.load(project.folder)
     base = project.images()[0].features
-    moved = ftf.apply(again.ftfs["expr_smile"], base, 1.0)
-    expect = ftf.apply(learned["expr_smile"], base, 1.0)
+    moved = ftf.apply(again.ftfs["expr:smile"], base, 1.0)
+    expect = ftf.apply(learned["expr:smile"], base, 1.0)
     assert np.allclose(moved.all_points(), expect.all_points(), atol=1e-6)
     assert not np.allclose(moved.all_points(), base.all_points())
