@@ -25,6 +25,7 @@ from core.face.regions import HEAD_RAYS, PATCH_FEATURES, PATCH_NAMES, islands, p
 
 FIXED_POINT_STEPS = 4
 TARGET_CORRECTIONS = 2
+PRUNE = 2e-3
 
 
 def feature_layout(features: FaceFeatures) -> dict[str, slice]:
@@ -239,9 +240,11 @@ def build_weights(features: FaceFeatures, size: tuple[int, int], grid_step: int
     K = _membrane(pts, (gh, gw), grid_step, fade)
     W += K @ (np.eye(len(pts)) - bilinear_matrix(pts, (gh, gw), grid_step) @ W)
     # drop negligible weights, keeping each row's sum (a rigid shift stays rigid)
+    # (a weight below PRUNE moves a node by under 0.05 px for a 25 px feature displacement)
     sums = W.sum(1, keepdims=True)
-    W[np.abs(W) < 1e-3 * np.maximum(np.abs(W).max(1, keepdims=True), 1e-12)] = 0.0
-    W *= sums / np.where(np.abs(W.sum(1, keepdims=True)) > 1e-12, W.sum(1, keepdims=True), 1.0)
+    W[np.abs(W) < PRUNE] = 0.0
+    kept = W.sum(1, keepdims=True)
+    W *= np.where(np.abs(kept) > 0.5 * np.abs(sums), sums / np.where(kept == 0, 1.0, kept), 1.0)
     return sp.csr_matrix(W.astype(np.float32)), K.astype(np.float32), (gh, gw)
 
 

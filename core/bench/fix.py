@@ -1,0 +1,203 @@
+"""`showface bench fix`: one FIX frame against a bare cv2.remap and skimage's piecewise-affine
+warp, in one run on the same 512×512 image (skimage.data.astronaut, public domain).
+
+The astronaut's features come from dlib's 68-point detector when it is installed (the `detect`
+extra), else from IMM subject 01's landmarks fitted into the face box. Every frame warps to a
+new random mix of five displacement patterns (smile, open mouth, brows up, blink, head turn).
+Precomputation (the sparse weights) is timed once and reported apart.
+"""
+from __future__ import annotations
+
+import time
+
+import cv2
+import numpy as np
+from skimage import data
+from skimage.transform import PiecewiseAffineTransform, warp as sk_warp
+
+from core.errors import ShowFaceError
+from core.face.features import FaceFeatures, FeatureLine
+from core.face.regions import face_frame
+from core.face.warp import FixWarper, target_points
+
+# dlib's 68 points -> our lines, image left to right (Head: clockwise from the image right)
+DLIB_LINES = {
+    "Head": list(range(16, -1, -1)),
+    "RightBrowTop": [17, 18, 19, 20, 21], "LeftBrowTop": [22, 23, 24, 25, 26],
+    "RightEyeTop": [36, 37, 38, 39], "RightEyeBottom": [36, 41, 40, 39],
+    "LeftEyeTop": [42, 43, 44, 45], "LeftEyeBottom": [42, 47, 46, 45],
+    "Nose": [27, 28, 29, 30, 31, 32, 33, 34, 35],
+    "HighLipTop": [48, 49, 50, 51, 52, 53, 54], "HighLipBottom": [60, 61, 62, 63, 64],
+    "LowLipTop": [60, 67, 66, 65, 64], "LowLipBottom": [48, 59, 58, 57, 56, 55, 54],
+}
+
+
+def dlib_features(image: np.ndarray) -> FaceFeatures:
+    """The 68-point detection of the largest face mapped to our lines (needs dlib)."""
+    import dlib
+    import face_recognition_models
+
+    faces = dlib.get_frontal_face_detector()(image, 1)
+    if not faces:
+        raise ShowFaceError("no face found in the benchmark image")
+    face = max(faces, key=lambda r: r.width() * r.height())
+    shape = dlib.shape_predictor(face_recognition_models.pose_predictor_model_location())(image, face)
+    pts = np.array([[p.x, p.y] for p in shape.parts()], dtype=np.float64)
+    lines = {n: FeatureLine(pts[idx]) for n, idx in DLIB_LINES.items()}
+    h, w = image.shape[:2]
+    return FaceFeatures(lines, {"Chin": pts[8]}, image="astronaut", size=(w, h))
+
+
+def bench_features(image: np.ndarray) -> tuple[FaceFeatures, str]:
+    try:
+        return dlib_features(image), "dlib 68-point detection"
+    except ImportError:
+        pass
+    from core.face.imm import load_asf
+    from core.paths import shared_data
+
+    asf = shared_data() / "imm_face_db" / "01-1m.asf"
+    if not asf.exists():
+        raise ShowFaceError("the fix benchmark needs dlib (pip install showface[detect]) or the "
+                            f"IMM photos in {asf.parent}")
+    f = load_asf(asf)
+    pts = f.all_points()
+    lo, hi = pts.min(0), pts.max(0)
+    box_lo, box_hi = np.array([180.0, 60.0]), np.array([300.0, 200.0])  # the astronaut's face
+    scale = float(np.min((box_hi - box_lo) / (hi - lo)))
+    return f.transformed(lambda p: (p - lo) * scale + box_lo), "IMM 01-1 fitted to the face box"
+
+
+def displacement_patterns(features: FaceFeatures) -> list[FaceFeatures]:
+    """Five displacement fields on the features (same structure), in image pixels."""
+    frame = face_frame(features)
+    u = frame.iod
+
+    def pattern(fn) -> FaceFeatures:
+        out = features.copy()
+        for name, line in out.lines.items():
+            uv = frame.to_face(line.points)
+            line.points = fn(name, uv) * u
+        for name, p in out.points.items():
+            out.points[name] = fn(name, frame.to_face(p[None]))[0] * u
+        return out
+
+    chin_v = float(frame.to_face(features.all_points())[:, 1].max())
+
+    def arch(uv):  # 0 at a line's ends (shared corners stay shared), 1 in its middle
+        return np.sin(np.pi * np.linspace(0, 1, len(uv)))
+
+    def smile(name, uv):
+        lip = "Lip" in name
+        return np.stack([0.12 * uv[:, 0] * lip, -0.05 * np.abs(uv[:, 0]) * lip], 1)
+
+    def open_mouth(name, uv):
+        if name in ("LowLipTop", "LowLipBottom"):
+            drop = 0.25 * arch(uv)
+        elif name in ("Head", "Chin"):
+            drop = 0.25 * np.clip((uv[:, 1] - 0.9) / max(chin_v - 0.9, 1e-6), 0, 1)
+        else:
+            drop = np.zeros(len(uv))
+        return np.stack([np.zeros(len(uv)), drop], 1)
+
+    def brows_up(name, uv):
+        return np.stack([np.zeros(len(uv)), -0.08 * ("Brow" in name) * np.ones(len(uv))], 1)
+
+    def blink(name, uv):
+        return np.stack([np.zeros(len(uv)), 0.06 * ("EyeTop" in name) * arch(uv)], 1)
+
+    def turn(name, uv):
+        depth = np.clip(1 - (uv[:, 0] / 1.4) ** 2, 0, 1)  # the face's middle is nearer
+        return np.stack([0.18 * depth, np.zeros(len(uv))], 1)
+
+    return [pattern(f) for f in (smile, open_mouth, brows_up, blink, turn)]
+
+
+def _mix(base: FaceFeatures, patterns: list[FaceFeatures], weights: np.ndarray) -> FaceFeatures:
+    out = base.copy()
+    for name, line in out.lines.items():
+        line.points = line.points + sum(w * p.lines[name].points for w, p in zip(weights, patterns))
+    for name in out.points:
+        out.points[name] = out.points[name] + sum(w * p.points[name] for w, p in zip(weights, patterns))
+    return out
+
+
+def _median_ms(fn, reps: int) -> float:
+    times = []
+    for _ in range(reps):
+        t0 = time.perf_counter()
+        fn()
+        times.append((time.perf_counter() - t0) * 1e3)
+    return float(np.median(times))
+
+
+def run(quick: bool = False) -> dict:
+    image = data.astronaut()  # 512×512 RGB, public domain (NASA)
+    h, w = image.shape[:2]
+    features, source = bench_features(image)
+    patterns = displacement_patterns(features)
+    rng = np.random.default_rng(7)
+    reps = 10 if quick else 60
+    mixes = [_mix(features, patterns, rng.uniform(0, 1, len(patterns))) for _ in range(reps)]
+
+    t0 = time.perf_counter()
+    warper = FixWarper(image, features)
+    precompute_ms = (time.perf_counter() - t0) * 1e3
+    warper.warp(mixes[0])  # warm-up (OpenCV's first call allocates)
+
+    mx, my = warper.backward_map(mixes[-1])
+    full_map = np.ascontiguousarray(np.stack([mx, my], -1))
+    remap = lambda: cv2.remap(image, full_map, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    remap()
+    # interleaved, so that load from other processes falls on both alike
+    fix_times, remap_times = [], []
+    for k in range(reps):
+        fix_times.append(_median_ms(lambda: warper.warp(mixes[k]), 1))
+        remap_times.append(_median_ms(remap, 1))
+    fix_ms, remap_ms = float(np.median(fix_times)), float(np.median(remap_times))
+    it = iter(range(10 ** 9))
+
+    # piecewise affine on the same points (image corners and edge midpoints pinned)
+    edge = np.array([[0, 0], [w - 1, 0], [0, h - 1], [w - 1, h - 1], [w / 2, 0], [w / 2, h - 1],
+                     [0, h / 2], [w - 1, h / 2]], dtype=np.float64)
+    src = np.concatenate([features.all_points(), edge])
+
+    def piecewise(target: FaceFeatures):
+        dst = np.concatenate([target_points(features, target), edge])
+        # skimage warps with the inverse map: output -> input
+        if hasattr(PiecewiseAffineTransform, "from_estimate"):
+            tform = PiecewiseAffineTransform.from_estimate(dst, src)
+        else:
+            tform = PiecewiseAffineTransform()
+            tform.estimate(dst, src)
+        return sk_warp(image, tform, output_shape=(h, w), order=1, preserve_range=True)
+
+    pa_reps = 2 if quick else 5
+    pa_ms = _median_ms(lambda: piecewise(mixes[next(it) % reps]), pa_reps)
+
+    # accuracy of the frames: where the target feature points sample the base image
+    errs = []
+    for target in mixes[: min(reps, 10)]:
+        bx, by = warper.backward_map(target)
+        q = target_points(features, target).astype(np.float32)
+        sx = cv2.remap(bx, q[None, :, 0], q[None, :, 1], cv2.INTER_LINEAR)[0]
+        sy = cv2.remap(by, q[None, :, 0], q[None, :, 1], cv2.INTER_LINEAR)[0]
+        p = features.all_points()
+        errs.append(np.hypot(sx - p[:, 0], sy - p[:, 1]))
+    errs = np.concatenate(errs)
+    return {
+        "image": "skimage.data.astronaut 512x512",
+        "features": source,
+        "feature_points": int(len(features.all_points())),
+        "grid_step": warper.grid_step,
+        "frames": reps,
+        "precompute_ms": round(precompute_ms, 2),
+        "fix_frame_ms": round(fix_ms, 3),
+        "bare_remap_ms": round(remap_ms, 3),
+        "piecewise_affine_ms": round(pa_ms, 2),
+        "fix_over_remap": round(fix_ms / remap_ms, 2),
+        "piecewise_affine_over_fix": round(pa_ms / fix_ms, 1),
+        "goal_fix_within_3x_remap": bool(fix_ms <= 3 * remap_ms),
+        "landing_error_px_mean": round(float(errs.mean()), 3),
+        "landing_error_px_p95": round(float(np.percentile(errs, 95)), 3),
+    }
