@@ -1,0 +1,98 @@
+"""The FTF transfer experiment on the IMM photos (issue 3's key result).
+
+Learn an FTF from model people (their neutral photo -> a state) and apply it to a target
+person's neutral features; compare with the target's real features in that state. Error =
+eq. 6.2 feature distance after a similarity alignment over all annotated lines, in the target's
+(neutral) inter-ocular units; smiles are compared on the lips, head turns on every annotated line.
+The untransformed error compares the target's neutral features themselves.
+
+ratio_mean is the mean over trials of error(transformed) / error(untransformed); ratio_of_means
+is mean(error transformed) / mean(error untransformed). A trial is one (target, model set): with
+n_models = 1 every other person serves once as the model of every target; with n_models >=
+people - 1 it is leave-one-out (all others model each target); in between, `draws` random model
+sets per target.
+"""
+from __future__ import annotations
+
+import random
+from pathlib import Path
+
+import numpy as np
+
+from core.errors import ShowFaceError
+from core.eval.measures import feature_distance
+from core.face import ftf as ftf_mod
+from core.face.align import interocular
+from core.face.features import FaceFeatures
+from core.face.imm import ANNOTATED_LINES, LIP_LINES, load_subject, subjects as imm_subjects
+
+STATES = {"smile": 2, "turn_right": 3, "turn_left": 4, "expression": 6}
+STATE_KEYS = {2: "expr:smile", 3: "head:yaw-30", 4: "head:yaw+30", 6: "expr:free"}
+
+
+def plain_difference(pairs: list[tuple[FaceFeatures, FaceFeatures]], base: FaceFeatures) -> FaceFeatures:
+    """The yardstick: F_b + mean(F_d - F_s) in raw pixels, no motion removal, no normalization."""
+    out = base.copy()
+    for n, line in out.lines.items():
+        line.points = line.points + np.mean([d.lines[n].points - s.lines[n].points
+                                             for s, d in pairs], axis=0)
+    return out
+
+
+def transfer_experiment(imm_dir: str | Path, state: int | str, n_models: int = 1, *,
+                        subjects: list[int] | None = None, lines: tuple[str, ...] | None = None,
+                        method: str = "fix", combine: str = "median",
+                        rigid: str | None = "similarity", scaling: str | None = None,
+                        symmetric: bool | None = None, mirror_turns: bool = True,
+                        mode: str = "points", draws: int = 3, seed: int = 0) -> dict:
+    """Run the experiment; returns ratios, mean errors and per-target ratios."""
+    state = STATES.get(state, state) if isinstance(state, str) else state
+    if state not in STATE_KEYS:
+        raise ShowFaceError(f"unknown IMM state {state!r}; use 2, 3, 4, 6 or {', '.join(STATES)}")
+    people = subjects or imm_subjects(imm_dir)
+    if len(people) < 2:
+        raise ShowFaceError("the transfer experiment needs at least two people", file=imm_dir)
+    lines = lines or (LIP_LINES if state == 2 else ANNOTATED_LINES)
+    neutral = {p: load_subject(imm_dir, p, 1) for p in people}
+    moved = {p: load_subject(imm_dir, p, state) for p in people}
+    # the other head turn of the same model people, mirrored, is a second sample of this one
+    other = {3: 4, 4: 3}.get(state) if mirror_turns else None
+    opposite = {p: load_subject(imm_dir, p, other) for p in people} if other else {}
+    rng = random.Random(seed)
+    trials = []
+    for t in people:
+        others = [p for p in people if p != t]
+        if n_models <= 1:
+            model_sets = [[m] for m in others]
+        elif n_models >= len(others):
+            model_sets = [others]
+        else:
+            model_sets = [rng.sample(others, n_models) for _ in range(draws)]
+        unit = interocular(neutral[t])
+        e_u = feature_distance(neutral[t], moved[t], lines, align_lines=ANNOTATED_LINES, unit=unit,
+                                  mode=mode)
+        for ms in model_sets:
+            pairs = [(neutral[m], moved[m]) for m in ms]
+            if method == "plain":
+                pred = plain_difference(pairs, neutral[t])
+            else:
+                f = ftf_mod.learn(pairs, STATE_KEYS[state], rigid=rigid, scaling=scaling,
+                                  combine=combine, models=[str(m) for m in ms],
+                                  symmetric=symmetric,
+                                  mirrored_pairs=[(neutral[m], opposite[m]) for m in ms]
+                                  if opposite else None)
+                pred = ftf_mod.apply(f, neutral[t])
+            e_t = feature_distance(pred, moved[t], lines, align_lines=ANNOTATED_LINES, unit=unit,
+                                  mode=mode)
+            trials.append((t, e_t, e_u))
+    e_t = np.array([x[1] for x in trials])
+    e_u = np.array([x[2] for x in trials])
+    per_target = {}
+    for t in people:
+        r = [a / b for tt, a, b in trials if tt == t]
+        per_target[t] = float(np.mean(r))
+    return {"state": state, "key": STATE_KEYS[state], "method": method, "n_models": n_models,
+            "people": len(people), "trials": len(trials), "lines": list(lines), "mode": mode,
+            "ratio_mean": float(np.mean(e_t / e_u)), "ratio_of_means": float(e_t.mean() / e_u.mean()),
+            "error_transformed": float(e_t.mean()), "error_untransformed": float(e_u.mean()),
+            "per_target": per_target}
