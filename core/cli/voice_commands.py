@@ -1,6 +1,87 @@
-"""`showface` subcommands for voice: building personalized diphone voices. Empty until filled in."""
+"""`showface voice build`: a personalized diphone voice from recordings of one person.
+
+    showface voice build DIR -o VOICE          DIR/*.wav, each with DIR/NAME.txt (its transcript)
+    showface voice build DIR --grid -o VOICE   a GRID-layout folder: video/*.mpg + align/*.align
+"""
 from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+from core.errors import ShowFaceError
+
+
+def _wav_recordings(folder: Path):
+    from core.speech.audio_io import read_wav  # noqa: PLC0415
+    from core.speech.diphone.grid import Recording  # noqa: PLC0415
+
+    wavs = sorted(p for p in folder.iterdir() if p.suffix.lower() == ".wav")
+    if not wavs:
+        raise ShowFaceError("no .wav files here", file=folder,
+                            hint="put NAME.wav recordings with NAME.txt transcripts in the folder, "
+                                 "or use --grid for a GRID-layout folder")
+    recs = []
+    for wav in wavs:
+        txt = wav.with_suffix(".txt")
+        if not txt.is_file():
+            raise ShowFaceError("this recording has no transcript", file=wav,
+                                hint=f"write the words spoken in it to {txt.name}")
+        transcript = " ".join(txt.read_text(encoding="utf-8", errors="replace").split())
+        if not transcript:
+            raise ShowFaceError("the transcript is empty", file=txt, hint="write the words spoken")
+        audio, sr = read_wav(wav)
+        recs.append(Recording(wav.stem, audio, sr, transcript))
+    return recs
+
+
+def _grid_recordings(folder: Path, limit: int | None):
+    from core.speech.diphone.grid import grid_ids, load_grid_clip  # noqa: PLC0415
+
+    ids = grid_ids(folder)
+    return [load_grid_clip(folder, i) for i in (ids[:limit] if limit else ids)]
+
+
+def _build(args) -> int:
+    from core.speech.diphone.bank import build_bank  # noqa: PLC0415
+
+    folder = Path(args.dir)
+    if not folder.is_dir():
+        raise ShowFaceError("no such folder", file=folder)
+    recs = _grid_recordings(folder, args.limit) if args.grid else _wav_recordings(folder)
+    if args.limit and not args.grid:
+        recs = recs[:args.limit]
+    name = args.name or Path(args.output).name
+    progress = None
+    if not args.quiet:
+        def progress(f):
+            print(f"\rbuilding: {100 * f:3.0f}%", end="", file=sys.stderr, flush=True)
+    bank = build_bank(recs, progress, name=name)
+    if progress:
+        print(file=sys.stderr)
+    bank.save(args.output)
+    report = bank.report
+    print(f"voice {name!r} -> {args.output}")
+    print(report.summary())
+    print("found:   " + " ".join(f"{k}({n})" for k, n in report.found.items()))
+    shown = report.missing[:40]
+    print(f"missing: {' '.join(shown)}" + (f" … and {len(report.missing) - len(shown)} more"
+                                             if len(report.missing) > len(shown) else ""))
+    for failed in report.failed:
+        print(f"failed:  {failed}")
+    print("missing diphones fall back to the nearest phoneme class (core.speech.diphone.classes)")
+    return 0
 
 
 def register(sub) -> None:
-    pass
+    p = sub.add_parser("voice", help="personalized diphone voices")
+    vsub = p.add_subparsers(dest="voice_command", metavar="ACTION")
+    b = vsub.add_parser("build", help="build a diphone voice from recordings and transcripts")
+    b.add_argument("dir", help="folder of NAME.wav + NAME.txt (or a GRID folder with --grid)")
+    b.add_argument("-o", "--output", required=True, help="voice folder to write")
+    b.add_argument("--grid", action="store_true",
+                   help="DIR is GRID-layout: video/*.mpg with align/*.align word alignments")
+    b.add_argument("--limit", type=int, default=None, help="use only the first N recordings")
+    b.add_argument("--name", default=None, help="the voice's name (default: the output folder's)")
+    b.add_argument("-q", "--quiet", action="store_true", help="no progress line")
+    b.set_defaults(func=_build)
+    p.set_defaults(func=lambda args: (p.print_help(), 2)[1])

@@ -16,7 +16,8 @@ from core.speech.types import Phoneme, Utterance, Word
 
 HOP_MS = 5.0
 MIN_PHONEME_MS = 8.0
-PAUSE_GAP_MS = 15.0   # a gap between words longer than this is a pause
+PAUSE_GAP_MS = 15.0
+MODIFIERS = {";", "|", "||", "#", "="}   # a gap between words longer than this is a pause
 
 
 def default_espeak():
@@ -31,6 +32,10 @@ def clean_phonemes(phonemes: list[Phoneme]) -> list[Phoneme]:
     for p in phonemes:
         symbol = normalize(p.symbol)
         if p.end_ms <= p.start_ms:
+            continue
+        if symbol in MODIFIERS:   # eSpeak's ";" (palatal colouring) is not a sound of its own
+            if out:
+                out[-1] = Phoneme(out[-1].symbol, out[-1].start_ms, p.end_ms, out[-1].stressed)
             continue
         if out and symbol == PAUSE and out[-1].symbol == PAUSE:
             out[-1] = Phoneme(PAUSE, out[-1].start_ms, p.end_ms)

@@ -17,6 +17,7 @@ import numpy as np
 from core.speech.diphone.bank import CONTEXT, Diphone
 
 WINDOW = 256
+MAX_MOVE_MS = 25.0       # how far a cut may move from its phoneme's centre
 SEARCH_ROOM = 0.8         # how far toward the phoneme boundary a cut may move, as a fraction
 NEAR_WEIGHT = 0.05        # a faint preference for cuts near the nominal centres
 
@@ -73,11 +74,12 @@ def _best(cost: np.ndarray, ca: np.ndarray, cb: np.ndarray) -> tuple[int, int, f
 
 
 def search_coupling(a: Diphone, b: Diphone, domain: str = "fft", step: int | None = None,
-                    window: int = WINDOW, sample_rate: int = 22050) -> Join:
+                    window: int = WINDOW, sample_rate: int = 22050,
+                    max_ms: float = MAX_MOVE_MS) -> Join:
     """The coupling point for a then b: where to cut each (see the module docstring)."""
     if b.follows(a):
         return Join(a.end, b.start, 0.0, False)
-    ra, rb = cut_ranges(a, b)
+    ra, rb = cut_ranges(a, b, int(max_ms * sample_rate / 1000.0))
     if domain not in ("time", "fft"):
         raise ValueError(f"coupling domain must be 'time' or 'fft', not {domain!r}")
     coarse = step or (4 if domain == "time" else 16)
@@ -92,7 +94,11 @@ def search_coupling(a: Diphone, b: Diphone, domain: str = "fft", step: int | Non
         fine_a = np.array([t for t in range(ta - reach, ta + reach + 1) if ra.start <= t < ra.stop])
     else:
         fine_a = np.array([ta])
-    cost = _time_cost(_windows(a.audio, fine_a, window), _windows(b.audio, fine_b, window))
+    wa, wb = _windows(a.audio, fine_a, window), _windows(b.audio, fine_b, window)
+    cost = _time_cost(wa, wb)
+    if domain == "fft":  # phase by the samples, but without losing the spectral match
+        spectral = _spectral_cost(wa, wb)
+        cost = cost / (np.median(cost) + 1e-9) + spectral / (np.median(spectral) + 1e-9)
     ta, tb, d = _best(cost, fine_a, fine_b)
     return Join(ta, tb, d, True)
 
@@ -160,17 +166,12 @@ def join_mismatch(a: Diphone, b: Diphone, join: Join, sample_rate: int = 22050,
 def join_discontinuity(audio: np.ndarray, positions: list[int], sample_rate: int = 22050,
                        window: int = WINDOW) -> dict:
     """How abrupt the joins are in the output signal: the mel-spectral distance (dB) between
-    the 256 samples before and after each join, and the largest sample step there relative to
-    the local RMS."""
+    the 256 samples before and the 256 after each join."""
     x = np.asarray(audio, np.float64)
-    spectral, step = [], []
+    spectral = []
     for p in positions:
         if p - window < 0 or p + window > len(x):
             continue
         m = _mel_db(np.stack([x[p - window:p], x[p:p + window]]), sample_rate)
         spectral.append(float(np.sqrt(np.mean((m[0] - m[1]) ** 2))))
-        rms = np.sqrt(np.mean(x[p - window:p + window] ** 2)) + 1e-9
-        step.append(float(np.abs(np.diff(x[p - 8:p + 8])).max() / rms))
-    return {"joins": len(spectral),
-            "spectral_db": float(np.mean(spectral)) if spectral else 0.0,
-            "step": float(np.mean(step)) if step else 0.0}
+    return {"joins": len(spectral), "spectral_db": float(np.mean(spectral)) if spectral else 0.0}

@@ -145,6 +145,9 @@ class DiphoneVoice:
             if not units:  # nothing in the bank can stand in: take eSpeak's own diphone
                 if espeak_units is None:
                     espeak_units = self._espeak_diphones(phonemes, render)
+                if k not in espeak_units:
+                    raise ShowFaceError(f"the voice {self.name!r} cannot say {left}-{right}",
+                                        hint="build it from more recordings")
                 units, cost = [espeak_units[k]], 0.0
                 from_espeak.append(k)
             elif key:
@@ -155,12 +158,20 @@ class DiphoneVoice:
             costs.append(cost)
         return Plan(targets, self._select(lists, costs), substituted, from_espeak)
 
-    def _espeak_diphones(self, phonemes, render) -> list[Diphone]:
-        audio = resample(render.audio, render.sample_rate, self.sample_rate)
-        cut = cut_diphones(audio, self.sample_rate, phonemes, source="espeak")
-        rms = np.sqrt(np.mean(np.concatenate([d.audio for d in self.bank.diphones]) ** 2)) if self.bank.diphones else 0.08
-        for d in cut:
-            d.audio = (d.audio * rms / (np.sqrt(np.mean(d.audio ** 2)) + 1e-9)).astype(np.float32)
+    def _espeak_diphones(self, phonemes, render) -> dict[int, Diphone]:
+        """eSpeak's own diphones for the targets, by target index, at the bank's level."""
+        pad_ms = 50.0   # room for the pauses added around the text
+        sr = self.sample_rate
+        pad = np.zeros(int(pad_ms * sr / 1000), np.float32)
+        audio = np.concatenate([pad, resample(render.audio, render.sample_rate, sr), pad])
+        shifted = [Phoneme(p.symbol, p.start_ms + pad_ms, p.end_ms + pad_ms) for p in phonemes]
+        shifted[0] = Phoneme(shifted[0].symbol, 0.0, shifted[0].end_ms)
+        end_ms = 1000.0 * len(audio) / sr
+        shifted[-1] = Phoneme(shifted[-1].symbol, shifted[-1].start_ms, max(end_ms, shifted[-1].end_ms))
+        cut = {d.position: d for d in cut_diphones(audio, sr, shifted, source="espeak")}
+        level = np.sqrt(np.mean(np.concatenate([d.audio for d in self.bank.diphones]) ** 2))
+        for d in cut.values():
+            d.audio = (d.audio * level / (np.sqrt(np.mean(d.audio ** 2)) + 1e-9)).astype(np.float32)
         return cut
 
     # ---- speaking -------------------------------------------------------------------------
