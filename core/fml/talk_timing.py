@@ -83,8 +83,8 @@ class EstimatedVisemes:
 def speech_providers() -> tuple[TalkTiming | None, VisemeTiming | None]:
     """The speech area's providers when core.speech.provider is there, else (None, None).
 
-    Duck-typed so that this area does not depend on speech's exact names: module-level objects
-    with `duration_ms` / `visemes`, or factories/classes that build one without arguments.
+    speech's `default_provider()` (eSpeak NG) when it works; otherwise, duck-typed, module-level
+    objects with `duration_ms` / `visemes`, or factories/classes that build one without arguments.
     """
     try:
         from core.speech import provider  # noqa: PLC0415 - optional, lands with the speech work
@@ -115,6 +115,12 @@ def speech_providers() -> tuple[TalkTiming | None, VisemeTiming | None]:
                     continue
         return None
 
+    try:
+        shared = provider.default_provider()          # speech's documented entry point
+        if callable(getattr(shared, "duration_ms", None)) and callable(getattr(shared, "visemes", None)):
+            return shared, shared
+    except Exception:  # noqa: BLE001 - e.g. eSpeak missing: fall back to the estimates
+        pass
     try:
         return find("duration_ms"), find("visemes")
     except Exception:  # noqa: BLE001 - speech failing to start must not break FML
