@@ -64,14 +64,15 @@ def story_fps(doc, default: int = 25) -> int:
 
 
 # --- speech ---------------------------------------------------------------------------------
-def load_voice(spec: str):
-    """A voice spec ("espeak:en-us", a diphone voice folder) -> a voice with synthesize(text)."""
-    voices = _module("core.speech.voices")
-    if voices is not None and hasattr(voices, "load_voice"):
-        return voices.load_voice(spec)
-    espeak = _module("core.speech.espeak")
+def load_voice(spec: str, base=None):
+    """A voice spec ("espeak:en-us", a diphone voice folder relative to `base`) -> a voice with
+    synthesize(text)."""
     if spec == "standin":
         return standins.StandinVoice()
+    voices = _module("core.speech.voices")
+    if voices is not None and hasattr(voices, "load_voice"):
+        return voices.load_voice(spec, base=base)
+    espeak = _module("core.speech.espeak")
     if espeak is not None and spec.startswith("espeak:"):
         return espeak.EspeakVoice(spec.split(":", 1)[1] or "en-us")
     if espeak is not None and ":" not in spec and "/" not in spec:
@@ -96,14 +97,3 @@ def phoneme_viseme(symbol: str) -> str:
     if fn is None:
         return standins.standin_viseme(symbol)
     return fn(symbol)
-
-
-# --- MPEG-4 .fap ----------------------------------------------------------------------------
-def write_fap(path, states, fps: int, name: str = "showface") -> None:
-    """Face states -> .fap file, through core.fml's writer when it takes states."""
-    fap = _module("core.fml.fap")
-    fn = getattr(fap, "write_states", None) if fap else None
-    if fn is not None:
-        return fn(path, states, fps=fps, name=name)
-    from core.render.fap_standin import write_fap_standin
-    return write_fap_standin(path, states, fps, name)

@@ -69,6 +69,7 @@ class Player:
         self._done.set()
         self.state = STOPPED
         self._position_ms = 0.0
+        self._start_ms = 0.0          # where play() starts: a seek, or after the paused frame
         self.shown = self.dropped = 0
         self.error: BaseException | None = None
 
@@ -99,7 +100,7 @@ class Player:
             self._set_program(program)
             subscribe = getattr(doc, "subscribe", None)
             self._unsubscribe = subscribe(self._document_changed) if subscribe else None
-            self._position_ms = 0.0
+            self._position_ms = self._start_ms = 0.0
 
     def _set_program(self, program: Program) -> None:
         self._program = program
@@ -174,16 +175,18 @@ class Player:
         if self.state == PLAYING:
             self._halt()
             self.state = PAUSED
+            if self.shown:  # resume with the frame after the one on screen
+                self._start_ms = self._position_ms + 1000.0 / self.program.splitter.fps
 
     def stop(self) -> None:
         self._halt()
         self.state = STOPPED
-        self._position_ms = 0.0
+        self._position_ms = self._start_ms = 0.0
 
     def seek(self, t_ms: float) -> None:
         was_playing = self.state == PLAYING
         self._halt()
-        self._position_ms = max(0.0, float(t_ms))
+        self._position_ms = self._start_ms = max(0.0, float(t_ms))
         if was_playing:
             self.state = PAUSED
             self.play()
@@ -222,7 +225,7 @@ class Player:
         prog = self.program
         fps = prog.splitter.fps
         frame_ms = 1000.0 / fps
-        start = int(math.ceil(self._position_ms * fps / 1000.0 - 1e-9))
+        start = int(math.ceil(self._start_ms * fps / 1000.0 - 1e-9))
         clock = _AudioClock(self, start, fps) if self._sd is not None else _WallClock(start * frame_ms)
         window: deque = deque()
         generation = self._generation

@@ -1,7 +1,6 @@
 """MPEG-4 `.fap` export of the rendered face states (visemes from the speech track included).
 
-Written through core.fml's .fap writer when it is there (core.render.parts.write_fap), else by
-the stand-in writer in core.render.fap_standin.
+Written through core.fml's .fap writer (core.render.fap_export).
 """
 from __future__ import annotations
 
@@ -25,8 +24,8 @@ class FapSink:
         self.states.append(frame.state)
 
     def close(self) -> None:
-        from core.render.parts import write_fap
-        write_fap(self.path, self.states, self.fps, self.name)
+        from core.render.fap_export import write_states
+        write_states(self.path, self.states, self.fps, self.name)
 
     def abort(self) -> None:
         self.states = []

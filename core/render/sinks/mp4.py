@@ -53,6 +53,16 @@ class Mp4Sink(AtomicFileSink):
             self.container.mux(self.audio.encode(af))
 
     def close(self) -> None:
+        # AAC codes 1024 samples at a time; the encoder drops a last partial frame, so pad it
+        # with silence (the sound then ends at most 1023 samples after the last video frame)
+        rest = -self._samples % 1024
+        if rest:
+            av = self._av
+            af = av.AudioFrame.from_ndarray(np.zeros((1, rest), np.float32), format="fltp",
+                                            layout="mono")
+            af.sample_rate, af.pts = self.sample_rate, self._samples
+            af.time_base = Fraction(1, self.sample_rate)
+            self.container.mux(self.audio.encode(af))
         self.container.mux(self.video.encode(None))
         self.container.mux(self.audio.encode(None))
         self.container.close()
