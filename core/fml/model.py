@@ -262,6 +262,15 @@ class Document:
     TAG: ClassVar[str] = "fml"
     children = property(lambda self: [self.model, self.story])
 
+    @property
+    def fps(self) -> float | None:
+        """The story's frame rate from <param name="fps">, or None."""
+        text = self.model.params.get("fps")
+        try:
+            return float(text) if text is not None else None
+        except ValueError:
+            return None
+
     def subscribe(self, listener: Listener) -> Callable[[], None]:
         """Call `listener(document, what)` after every edit; returns the unsubscribe function."""
         self._listeners.append(listener)

@@ -7,7 +7,7 @@ sibling's end (seq) or the container's start (par); `end` counts from the same o
 `begin`, `duration` from the element's own start, and `end` wins. A container's `duration` is
 the length of one iteration; its `end` bounds the whole (no iteration starts after it). A
 move's own timing wins over its container's: moves are never cut. Moves without timing last
-DEFAULT_MOVE_MS (talk: as long as the voice; nop: 0).
+DEFAULT_MOVE_MS (talk: as long as the voice; nop: 0); an `expr` without `val` is at 100 %.
 
 `repeat="N"` plays N times; `repeat="event"` reads the event at the start of each iteration:
 negative keeps looping, then a value N >= 0 counts down like a number (0 stops). An indefinite
@@ -124,6 +124,12 @@ class _Resolver:
         return 0.0 if isinstance(node, m.Nop) else DEFAULT_MOVE_MS
 
     def emit(self, node: m.Move, start: float, end: float, path: str) -> None:
+        try:
+            self._emit(node, start, end, path)
+        except ValueError as exc:     # a value an edit left invalid (the parser checks them)
+            raise self.fail(node, f"<{node.TAG}>: {exc}") from None
+
+    def _emit(self, node: m.Move, start: float, end: float, path: str) -> None:
         kind, typ, val, text = node.TAG, None, None, None
         if isinstance(node, m.Talk):
             text = node.text

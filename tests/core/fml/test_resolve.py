@@ -191,6 +191,13 @@ def test_pending_keeps_only_moves_that_start_before_the_wait():
     assert spans(t) == [("nop", 0, 10), ("hdmv", 0, 500)] and t.pending["at_ms"] == 10
 
 
+def test_a_value_left_invalid_by_a_direct_change_is_a_clear_error():
+    doc = fml.parse("<fml><story><act><expr type='smile'/></act></story></fml>")
+    doc.story.children[0].children[0].type = "grin"
+    with pytest.raises(ShowFaceError, match="unknown expression type 'grin'"):
+        fml.resolve(doc)
+
+
 def test_unknown_event_names_are_refused():
     with pytest.raises(ShowFaceError, match="declares no event 'nobody'"):
         tl(EXCL, USER, events={"nobody": 1})
@@ -253,6 +260,8 @@ def test_figure_3_8_loop_of_questions_and_answers(story):
 
 def test_fps_comes_from_the_model_param_or_the_argument():
     assert tl("<act/>").fps == 25
+    assert fml.parse("<fml><model><param name='fps' val='30'/></model></fml>").fps == 30
+    assert fml.parse("<fml/>").fps is None
     assert tl("<act/>", "<param name='fps' val='30'/>").fps == 30
     assert tl("<act/>", "<param name='fps' val='30'/>", fps=12).fps == 12
 

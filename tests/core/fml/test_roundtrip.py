@@ -114,4 +114,12 @@ def test_generated_documents_round_trip(doc):
     again = fml.parse(text)
     assert again == doc
     assert fml.dumps(again) == text
-    fml.resolve(again, events=[("pick", "2", 500.0)])   # and every one resolves
+    timeline = fml.resolve(again, events=[("pick", "2", 500.0)])   # and every one resolves
+    starts = [mv.start_ms for mv in timeline.moves]
+    assert starts == sorted(starts)
+    assert all(mv.end_ms >= mv.start_ms for mv in timeline.moves)
+    if timeline.pending:
+        assert all(s < timeline.pending["at_ms"] for s in starts)
+        assert timeline.duration_ms == timeline.pending["at_ms"]
+    else:
+        assert all(mv.end_ms <= timeline.duration_ms for mv in timeline.moves)
