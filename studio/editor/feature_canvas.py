@@ -52,6 +52,7 @@ class FeatureCanvas(PhotoView):
         self._drag_xy: np.ndarray | None = None
         self._regions_item = QGraphicsPixmapItem()
         self._regions_item.setZValue(-5)
+        self._regions_item.setTransformationMode(Qt.TransformationMode.SmoothTransformation)
         self.scene().addItem(self._regions_item)
         self.zoomed.connect(lambda _s: self.redraw())
         self.setMouseTracking(True)

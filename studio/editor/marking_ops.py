@@ -65,7 +65,7 @@ def detect(image: np.ndarray, *, progress, cancelled) -> FaceFeatures:
     return _need("detect", "detect_features")(image, progress=progress, cancelled=cancelled)
 
 
-def region_overlay(features: FaceFeatures, size: tuple[int, int], step: int = 4) -> np.ndarray | None:
+def region_overlay(features: FaceFeatures, size: tuple[int, int], step: int = 2) -> np.ndarray | None:
     """An RGBA picture (1/step of the photo) of the face patches the warp will use, with the
     feature islands brighter; None when the features do not define a face frame yet."""
     from core.face import regions  # noqa: PLC0415
@@ -79,9 +79,15 @@ def region_overlay(features: FaceFeatures, size: tuple[int, int], step: int = 4)
     except (ShowFaceError, KeyError, ValueError, IndexError):
         return None
     rgb = PALETTE[labels % len(PALETTE)]
-    alpha = np.full(labels.shape, 70, np.uint8)
-    import cv2  # noqa: PLC0415 - only to fill the island polygons
+    import cv2  # noqa: PLC0415 - only to fill polygons
 
+    # patches are drawn inside the face outline (its convex hull), islands brighter on top
+    alpha = np.zeros(labels.shape, np.uint8)
+    outline = features.lines.get("Head")
+    face = outline.points if outline is not None and len(outline.points) > 2 else features.all_points()
+    if len(face) > 2:
+        hull = cv2.convexHull(np.round(face / step).astype(np.int32))
+        cv2.fillPoly(alpha, [hull], 80)
     mask = np.zeros(labels.shape, np.uint8)
     for island in regions.islands(features):
         up, low = features.lines[island.upper].points, features.lines[island.lower].points

@@ -25,6 +25,7 @@ class PhotoView(QGraphicsView):
         self.scene().addItem(self.photo_item)
         self._pan_from: QPointF | None = None
         self._space = False
+        self._auto_fit = True  # follow the window's size until the user zooms
 
     # --- photo -----------------------------------------------------------------------------
     def set_photo(self, rgb: np.ndarray | None) -> None:
@@ -35,6 +36,7 @@ class PhotoView(QGraphicsView):
         self.fit()
 
     def fit(self) -> None:
+        self._auto_fit = True
         if not self.photo_item.pixmap().isNull():
             self.fitInView(self.photo_item, Qt.AspectRatioMode.KeepAspectRatio)
             self.zoomed.emit(self.scale_factor)
@@ -51,7 +53,13 @@ class PhotoView(QGraphicsView):
 
     # --- Qt events ---------------------------------------------------------------------------
     def wheelEvent(self, event) -> None:
+        self._auto_fit = False
         self.zoom(1.2 ** (event.angleDelta().y() / 120))
+
+    def resizeEvent(self, event) -> None:
+        super().resizeEvent(event)
+        if self._auto_fit:
+            self.fit()
 
     def keyPressEvent(self, event) -> None:
         if event.key() == Qt.Key.Key_Space and not event.isAutoRepeat():

@@ -6,7 +6,7 @@ from __future__ import annotations
 import hashlib
 
 from PySide6.QtCore import Qt
-from PySide6.QtWidgets import (QComboBox, QGridLayout, QHBoxLayout, QLabel, QScrollArea, QSlider,
+from PySide6.QtWidgets import (QCheckBox, QComboBox, QGridLayout, QHBoxLayout, QLabel, QScrollArea, QSlider,
                                QSplitter, QVBoxLayout, QWidget)
 
 from core.errors import ShowFaceError
@@ -35,10 +35,11 @@ class FtfTester(QWidget):
         self.result_view = PhotoView()
         self.target_view = PhotoView()
         self.result_caption = QLabel("transformed")
-        self.target_caption = QLabel("no real target photo")
+        self.target_caption = QLabel("")
         self._overlay: dict[str, FeatureItems] = {}
         self._photo = None
         self._photo_id: str | None = None
+        self._target_for: str | None = None
         self.last_result = None
 
         left = QVBoxLayout()
@@ -46,7 +47,12 @@ class FtfTester(QWidget):
         left.addWidget(self.base)
         left.addWidget(QLabel("FTF amounts (%)"))
         left.addWidget(scroll, 1)
+        self.show_features = QCheckBox("Draw the transformed features")
+        self.show_features.setChecked(True)
+        self.show_features.toggled.connect(self._overlay_visible)
+        left.addWidget(self.show_features)
         views = QSplitter()
+        self.views = views
         for caption, view in ((self.result_caption, self.result_view),
                               (self.target_caption, self.target_view)):
             box = QWidget()
@@ -55,12 +61,27 @@ class FtfTester(QWidget):
             col.addWidget(caption)
             col.addWidget(view, 1)
             views.addWidget(box)
+        views.setSizes([600, 600])
+        views.setChildrenCollapsible(False)
         layout = QHBoxLayout(self)
         layout.addLayout(left)
         layout.addWidget(views, 1)
+        self._link_views(self.result_view, self.target_view)
         self.base.currentIndexChanged.connect(lambda _i: self._base_changed())
         self.slicer.ready.connect(self._show_result)
         self.slicer.failed.connect(self.window_.status)
+
+    @staticmethod
+    def _link_views(a: PhotoView, b: PhotoView) -> None:
+        """Zoom and pan the two photos together, so the same spot is compared."""
+        def follow(src: PhotoView, dst: PhotoView) -> None:
+            src.zoomed.connect(lambda _s: dst.transform() != src.transform()
+                               and dst.setTransform(src.transform()))
+            for bar, other in ((src.horizontalScrollBar(), dst.horizontalScrollBar()),
+                               (src.verticalScrollBar(), dst.verticalScrollBar())):
+                bar.valueChanged.connect(other.setValue)
+        follow(a, b)
+        follow(b, a)
 
     @property
     def project(self):
@@ -142,11 +163,17 @@ class FtfTester(QWidget):
         for name, xy in result.features.points.items():
             self._overlay[name] = FeatureItems(scene, name)
             self._overlay[name].draw_point(xy, radius, False)
+        self._overlay_visible(self.show_features.isChecked())
+
+    def _overlay_visible(self, on: bool) -> None:
+        for items in self._overlay.values():
+            for item in items.items:
+                item.setVisible(on)
 
     def _update_target(self) -> None:
         """The real photo of the state the strongest FTF leads to, from the base's model person."""
         strongest = max(self.sliders.items(), key=lambda kv: abs(kv[1].value()), default=None)
-        photo, caption = None, "no real target photo"
+        photo, caption = self._photo, "base photo (the project has no real photo of this state)"
         if strongest is not None and strongest[1].value() != 0 and self._photo_id is not None:
             state = getattr(self.project.ftfs.get(strongest[0]), "state", None)
             for im in self.project.set_of(self._photo_id).by_state(state or ""):
@@ -156,7 +183,8 @@ class FtfTester(QWidget):
                     break
                 except ShowFaceError:
                     continue
-        if caption != self.target_caption.text():
+        if caption != self.target_caption.text() or self._target_for != self._photo_id:
+            self._target_for = self._photo_id
             self.target_caption.setText(caption)
             self.target_view.set_photo(photo)
 
