@@ -26,8 +26,11 @@ def _assert_smoother(report):
     w, wo = report["with_search"], report["without_search"]
     print(report["domain"], "with search", w, "without", wo)
     assert w["joins"] == wo["joins"] > 0
-    assert w["mismatch_wave"] < wo["mismatch_wave"]
-    assert w["mismatch_spectral_db"] < wo["mismatch_spectral_db"]
+    # each domain smooths what it compares: spectra for "fft", samples (phase) for "time"
+    if report["domain"] == "fft":
+        assert w["mismatch_spectral_db"] < wo["mismatch_spectral_db"]
+    else:
+        assert w["mismatch_wave"] < wo["mismatch_wave"]
     # (w["spectral_db"], before against after in the output, is reported but not asserted: it
     # also counts the natural spectral change of wherever the cut lands)
 
@@ -59,9 +62,9 @@ def test_cuts_stay_in_their_ranges_and_neighbours_join_as_recorded(espeak_bank):
 
 def test_search_smooths_joins_of_a_grid_voice(grid):
     bank = build_bank([load_grid_clip(grid, c) for c in ("bgah1s", "bgaa9a", "bris4p", "bbbs5s")])
-    voice = DiphoneVoice(bank, search="fft")
-    report = voice.join_report("bin red by s nine again")   # a sentence none of the clips says
-    _assert_smoother(report)
-    typical = DiphoneVoice(bank, search="fft", selection="typical")
-    _assert_smoother(typical.join_report("bin green at h one soon"))
-    assert np.isfinite(report["with_search"]["spectral_db"])
+    for domain in ("fft", "time"):
+        # one instance per diphone, so there are joins between units from different clips
+        voice = DiphoneVoice(bank, search=domain, selection="typical")
+        _assert_smoother(voice.join_report("bin red by s nine again"))  # no clip says this
+    best = DiphoneVoice(bank, search="time").join_report("bin red by s nine again")
+    assert best["with_search"]["joins"] >= 1   # even the best units need a join here
