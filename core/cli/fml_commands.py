@@ -5,7 +5,6 @@ installed (eSpeak NG), otherwise from the text estimate of core.fml.talk_timing.
 """
 from __future__ import annotations
 
-import argparse
 import sys
 
 import core.fml as fml
@@ -104,7 +103,3 @@ def register(sub) -> None:
     p.add_argument("--event", action="append", default=[], metavar="NAME=VALUE", help=event_help)
     p.set_defaults(func=_fap)
 
-
-if __name__ == "__main__":  # pragma: no cover
-    parser = argparse.ArgumentParser()
-    register(parser.add_subparsers())

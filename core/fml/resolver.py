@@ -4,7 +4,8 @@ timed moves of a Timeline.
 Rules: acts play one after another and each plays its children like a `seq`; `seq` children
 follow each other, `par` children start together; `begin` is an offset from the previous
 sibling's end (seq) or the container's start (par); `end` counts from the same origin as
-`begin`, `duration` from the element's own start, and `end` wins. A container's `duration` is
+`begin`, `duration` from the element's own start (an excl's: when its choice starts, after the
+wait), and `end` wins. A container's `duration` is
 the length of one iteration; its `end` bounds the whole (no iteration starts after it). A
 move's own timing wins over its container's: moves are never cut. Moves without timing last
 DEFAULT_MOVE_MS (talk: as long as the voice; nop: 0); an `expr` without `val` is at 100 %.
@@ -167,9 +168,9 @@ class _Resolver:
             if self.iterations > MAX_ITERATIONS:
                 raise self.fail(node, f"more than {MAX_ITERATIONS} loop iterations; is a repeat "
                                       "event never set?")
-            iteration_end = self.content(node, t, path)
+            iteration_end, own_start = self.content(node, t, path)
             if dur is not None and iteration_end != INF:
-                iteration_end = t + dur
+                iteration_end = own_start + dur
             if iteration_end <= t and remaining is None:
                 # an empty indefinite iteration: nothing happens until the event changes
                 later = self.log.changes_after(repeat, t)
@@ -183,14 +184,15 @@ class _Resolver:
         settings = [e.set_at_ms for e in self.log.settings(event) if e.set_at_ms != -INF]
         return max(settings, default=0.0) + LOOP_HORIZON_MS
 
-    def content(self, node: m.Container, t: float, path: str) -> float:
+    def content(self, node: m.Container, t: float, path: str) -> tuple[float, float]:
+        """One pass: (its end, where its own time starts — an excl's after its wait)."""
         if isinstance(node, m.Seq):
-            return self.sequence(node.children, t, path)
+            return self.sequence(node.children, t, path), t
         if isinstance(node, m.Par):
-            return self.parallel(node.children, t, path)
+            return self.parallel(node.children, t, path), t
         return self.exclusive(node, t, path)
 
-    def exclusive(self, node: m.Excl, wait_from: float, path: str) -> float:
+    def exclusive(self, node: m.Excl, wait_from: float, path: str) -> tuple[float, float]:
         choices = child_paths(node.children, path)
         current = self.log.value_at(node.ev_name, wait_from)
         candidates = [(wait_from, current)] + [(e.set_at_ms, v.event_value(e.value))
@@ -198,9 +200,10 @@ class _Resolver:
         for at, value in candidates:
             for child, child_path in choices:
                 if v.same_event_value(child.ev_val, value):
-                    return self.place(child, max(wait_from, at), child_path)
+                    branch = max(wait_from, at)
+                    return self.place(child, branch, child_path), branch
         self.pending.append((wait_from, node.ev_name))
-        return INF
+        return INF, INF
 
 
 def resolve(doc: m.Document, events=None, timing: TalkTiming | None = None,

@@ -169,6 +169,12 @@ def test_excl_takes_the_value_current_when_it_starts_waiting():
     assert t.moves[1].start_ms == 200
 
 
+def test_excl_duration_counts_from_when_its_choice_starts():
+    t = tl("<act><excl ev_name='user' duration='300'><nop ev_val='1' duration='10'/></excl>"
+           "<nop duration='1'/></act>", USER, events=[("user", "1", 1000)])
+    assert spans(t) == [("nop", 1000, 1010), ("nop", 1300, 1301)]
+
+
 def test_the_model_initial_value_can_select_a_branch():
     t = tl(EXCL, "<event name='user' val='1'/>")
     assert t.moves[1].text == "no no"
