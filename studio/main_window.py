@@ -2,7 +2,8 @@
 
 For other panels (studio part 2): `window.project` is the open core Project (replaced on open:
 listen to `project_changed`), `window.push(command)` applies a core Command undoably,
-`window.add_dock(widget, title)` adds a dock, `window.runner` runs long work, `window.status()`
+`window.add_dock(widget, title)` adds a dock, `window.add_tab(widget, title)` a central page,
+`window.runner` runs long work, `window.status()`
 and `window.show_error()` talk to the user.
 """
 from __future__ import annotations
@@ -79,6 +80,10 @@ class MainWindow(QMainWindow):
         if hasattr(self, "view_menu"):
             self.view_menu.addAction(dock.toggleViewAction())
         return dock
+
+    def add_tab(self, widget: QWidget, title: str) -> int:
+        """A page beside the feature editor and the FTF tester; its index."""
+        return self.tabs.addTab(widget, title)
 
     def status(self, message: str, ms: int = 6000) -> None:
         self.statusBar().showMessage(message, ms)

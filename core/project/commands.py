@@ -88,3 +88,24 @@ class PutFtf(Command):
 
     def undo(self) -> None:
         self._put(self.old)
+
+
+class AddStory(Command):
+    """List an FML story (a path relative to the project folder) in the project."""
+
+    def __init__(self, project: Project, relative_path: str):
+        self.project, self.path = project, relative_path
+        self.label = f"add story {relative_path}"
+
+    def do(self) -> None:
+        if self.path not in self.project.stories:
+            self.project.stories.append(self.path)
+            self.added = True
+        else:
+            self.added = False
+        self.project.events.stories.emit(self.path)
+
+    def undo(self) -> None:
+        if self.added:
+            self.project.stories.remove(self.path)
+        self.project.events.stories.emit(self.path)

@@ -14,7 +14,7 @@ from PySide6.QtGui import QImage, QPixmap
 from PySide6.QtWidgets import QGraphicsPixmapItem
 
 from core.face.editing import (DeletePoint, InsertPoint, MovePoint, PlacePoint, PointerEvent,
-                               PointRef, click_action)
+                               PointRef, click_action, nearest_point)
 from core.face.features import FaceFeatures, FeatureLine
 from studio.editor import marking_ops
 from studio.editor.feature_items import FeatureItems
@@ -49,6 +49,7 @@ class FeatureCanvas(PhotoView):
         self.show_all_marks = True
         self._items: dict[str, FeatureItems] = {}
         self._drag: tuple[PointRef, np.ndarray] | None = None
+        self.active: PointRef | None = None   # the point last grabbed: arrows nudge it, Delete removes it
         self._drag_xy: np.ndarray | None = None
         self._regions_item = QGraphicsPixmapItem()
         self._regions_item.setZValue(-5)
@@ -60,7 +61,7 @@ class FeatureCanvas(PhotoView):
     # --- what is shown ------------------------------------------------------------------
     def set_features(self, features: FaceFeatures | None, notify: Callable[[str], None] | None) -> None:
         self.features, self.notify = features, notify
-        self._drag = None
+        self._drag, self.active = None, None
         self.redraw()
 
     def select(self, name: str | None) -> None:
@@ -134,6 +135,7 @@ class FeatureCanvas(PhotoView):
             if arg.name != self.selected:
                 self.feature_clicked.emit(arg.name)
         elif kind == "delete":
+            self.active = None
             self._commit(DeletePoint(f, arg, notify))
             self.status.emit(f"deleted a point of {arg.name}")
         elif kind == "insert":
@@ -152,6 +154,7 @@ class FeatureCanvas(PhotoView):
             self._pan_from = event.position()  # nothing to edit here: drag pans
 
     def _start_drag(self, ref: PointRef) -> None:
+        self.active = ref
         f = self.features
         start = f.points[ref.name] if ref.is_named_point else f.lines[ref.name].points[ref.index]
         self._drag, self._drag_xy = (ref, np.array(start, dtype=np.float64)), None
@@ -159,6 +162,12 @@ class FeatureCanvas(PhotoView):
     def mouseMoveEvent(self, event) -> None:
         if self._drag is None:
             super().mouseMoveEvent(event)
+            if self._pan_from is None and self.features is not None:
+                xy = self.mapToScene(event.position().toPoint())
+                hit = nearest_point(self.features, xy.x(), xy.y(), HIT_PIXELS / self.scale_factor,
+                                    only=self.selected)
+                self.viewport().setCursor(Qt.CursorShape.OpenHandCursor if hit else
+                                          Qt.CursorShape.CrossCursor)
             return
         xy = self.mapToScene(event.position().toPoint())
         self._drag_xy = np.array([xy.x(), xy.y()])
@@ -175,3 +184,29 @@ class FeatureCanvas(PhotoView):
             self._commit(MovePoint(self.features, ref, end, start, self.notify))
         else:
             self.redraw_feature(ref.name)
+
+    def _valid(self, ref: PointRef | None) -> bool:
+        f = self.features
+        if ref is None or f is None:
+            return False
+        if ref.is_named_point:
+            return ref.name in f.points
+        return ref.name in f.lines and ref.index < len(f.lines[ref.name].points)
+
+    def keyPressEvent(self, event) -> None:
+        """Arrows nudge the active point (Shift: 10 px) as one merged step; Delete removes it."""
+        steps = {Qt.Key.Key_Left: (-1, 0), Qt.Key.Key_Right: (1, 0), Qt.Key.Key_Up: (0, -1),
+                 Qt.Key.Key_Down: (0, 1)}
+        ref = self.active if self._valid(self.active) else None
+        if ref is not None and event.key() in steps:
+            f = self.features
+            now = f.points[ref.name] if ref.is_named_point else f.lines[ref.name].points[ref.index]
+            k = 10.0 if event.modifiers() & Qt.KeyboardModifier.ShiftModifier else 1.0
+            self._commit(MovePoint(f, ref, now + np.array(steps[event.key()]) * k,
+                                   notify=self.notify, merge=True))
+            return
+        if ref is not None and event.key() in (Qt.Key.Key_Delete, Qt.Key.Key_Backspace):
+            self.active = None
+            self._commit(DeletePoint(self.features, ref, self.notify))
+            return
+        super().keyPressEvent(event)

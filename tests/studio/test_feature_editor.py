@@ -100,3 +100,23 @@ def test_zoom_and_fit(window, plain_photo):
     assert editor.canvas.scale_factor == pytest.approx(fitted * 2)
     editor.fit_action.trigger()
     assert editor.canvas.scale_factor == pytest.approx(fitted)
+
+
+def test_arrow_keys_nudge_as_one_step_and_delete_removes(window, plain_photo, qtbot):
+    image_id, editor = _open_plain(window, plain_photo)
+    features = window.project.image(image_id).features
+    editor.list.select_name("Nose")
+    for x, y in NOSE:
+        click(editor.canvas, x, y)
+    steps = window.undo_stack.count()
+    editor.canvas.setFocus()
+    for _ in range(3):
+        qtbot.keyClick(editor.canvas, Qt.Key.Key_Right)
+    qtbot.keyClick(editor.canvas, Qt.Key.Key_Up, Qt.KeyboardModifier.ShiftModifier)
+    assert np.allclose(features.lines["Nose"].points[2], (NOSE[2][0] + 3, NOSE[2][1] - 10), atol=1.5)
+    assert window.undo_stack.count() == steps + 1
+    qtbot.keyClick(editor.canvas, Qt.Key.Key_Delete)
+    assert len(features.lines["Nose"].points) == 2
+    window.undo_stack.undo()
+    window.undo_stack.undo()
+    assert np.allclose(features.lines["Nose"].points[2], NOSE[2], atol=1.5)

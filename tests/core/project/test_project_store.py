@@ -10,7 +10,7 @@ from core.commands import CommandStack
 from core.errors import ShowFaceError
 from core.face.features import FaceFeatures, FeatureLine
 from core.project import Project, store
-from core.project.commands import AddImage, PutFtf, RemoveImage, SetState
+from core.project.commands import AddImage, AddStory, PutFtf, RemoveImage, SetState
 from core.project.photos import import_photo, read_rgb
 from core.project.states import check_state, ftf_name, imm_state
 
@@ -143,3 +143,17 @@ def test_learn_ftf_from_imm_pair_saves_and_loads(project):
     expect = ftf.apply(learned["expr:smile"], base, 1.0)
     assert np.allclose(moved.all_points(), expect.all_points(), atol=1e-6)
     assert not np.allclose(moved.all_points(), base.all_points())
+
+
+def test_stories_are_listed_and_saved(project):
+    stack = CommandStack()
+    (project.folder / "stories").mkdir(parents=True, exist_ok=True)
+    (project.folder / "stories" / "hello.fml").write_text("<fml/>", "utf-8")
+    stack.push(AddStory(project, "stories/hello.fml"))
+    stack.push(AddStory(project, "stories/hello.fml"))
+    assert project.stories == ["stories/hello.fml"]
+    store.save(project)
+    assert store.load(project.folder).stories == ["stories/hello.fml"]
+    stack.undo()
+    stack.undo()
+    assert project.stories == []
