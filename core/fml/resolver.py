@@ -226,4 +226,23 @@ def resolve(doc: m.Document, events=None, timing: TalkTiming | None = None,
     if fps is None:
         fps_text = doc.model.params.get("fps")
         fps = v.number(fps_text, "fps") if fps_text is not None else DEFAULT_FPS
-    return Timeline(moves=moves, duration_ms=duration, pending=pending, fps=float(fps))
+    return Timeline(moves=moves, duration_ms=duration, pending=pending, fps=float(fps),
+                    head_limits=head_limits(doc.model))
+
+
+# <range type val>: how far the head may turn that way (thesis §3.3). FaceState's signs:
+# yaw + = to the subject's left, pitch + = down; yaw/pitch/roll give a symmetric limit.
+_RANGE_SIDE = {"left": ("yaw", 1), "right": ("yaw", -1), "down": ("pitch", 1), "up": ("pitch", -1)}
+
+
+def head_limits(model: m.Model) -> dict[str, tuple[float, float]]:
+    limits: dict[str, list[float]] = {}
+    for r in model.of(m.Range):
+        kind, amount = v.range_type(r.type), abs(v.number(r.val, "range"))
+        if kind in _RANGE_SIDE:
+            axis, sign = _RANGE_SIDE[kind]
+            low, high = limits.setdefault(axis, [-INF, INF])
+            limits[axis] = [low, amount] if sign > 0 else [-amount, high]
+        else:
+            limits[kind] = [-amount, amount]
+    return {axis: (lo, hi) for axis, (lo, hi) in limits.items()}

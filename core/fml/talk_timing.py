@@ -8,6 +8,7 @@ talk, with silence (viseme 0) at pauses.
 """
 from __future__ import annotations
 
+import importlib
 import re
 from typing import Protocol, runtime_checkable
 
@@ -87,7 +88,7 @@ def speech_providers() -> tuple[TalkTiming | None, VisemeTiming | None]:
     objects with `duration_ms` / `visemes`, or factories/classes that build one without arguments.
     """
     try:
-        from core.speech import provider  # noqa: PLC0415 - optional, lands with the speech work
+        provider = importlib.import_module("core.speech.provider")   # optional: speech's area
     except ImportError:
         return None, None
 

@@ -4,7 +4,7 @@ A move is a linear transition (thesis §3.1): the face goes to the move's target
 envelope rises over an attack and falls over a release of min(300 ms, a third of the move) each,
 with a smoothstep shape so that neither the value nor its rate of change jumps. Expressions of
 one type take the strongest active move; `normal` fades the others out; head angles and FAP
-values of parallel moves add up. Visemes are left empty: the render splitter fills them from the
+values of parallel moves add up, head angles within the model's <range>s. Visemes are left empty: the render splitter fills them from the
 speech track of the active talks.
 """
 from __future__ import annotations
@@ -63,6 +63,8 @@ class Timeline:
     duration_ms: float
     pending: dict | None = None        # {"event": name, "at_ms": W} when an excl waits
     fps: float = 25.0
+    # the model's <range> elements as (low, high) degrees per head axis; angles are clamped
+    head_limits: dict[str, tuple[float, float]] = field(default_factory=dict)
 
     def __post_init__(self) -> None:
         self.moves.sort(key=lambda mv: mv.start_ms)   # stable: document order among equals
@@ -110,6 +112,9 @@ class Timeline:
                 head[mv.type] = head.get(mv.type, 0.0) + amount * mv.val
             elif mv.kind == "fap" and int(mv.type) > 2:
                 faps[int(mv.type)] = faps.get(int(mv.type), 0.0) + amount * mv.val
+        for axis, (low, high) in self.head_limits.items():
+            if axis in head:
+                head[axis] = min(max(head[axis], low), high)
         if neutral:
             expressions = {k: w * (1.0 - neutral) for k, w in expressions.items()}
         expressions = {k: w for k, w in expressions.items() if w > 0}

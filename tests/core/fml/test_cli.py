@@ -82,3 +82,10 @@ def test_as_a_process_bad_input_gives_exit_2_and_no_traceback(tmp_path):
     ok = subprocess.run([sys.executable, "-m", "core.cli", "timeline", DEMO, "--json"],
                         cwd=PROJECT_ROOT, capture_output=True, text=True, timeout=120)
     assert ok.returncode == 0 and json.loads(ok.stdout)["moves"]
+
+
+def test_without_speech_the_estimates_are_used(monkeypatch):
+    import core.fml.talk_timing as talk_timing
+    monkeypatch.setitem(sys.modules, "core.speech.provider", None)   # import now fails
+    assert talk_timing.speech_providers() == (None, None)
+    assert main(["timeline", DEMO, "--json"]) == 0

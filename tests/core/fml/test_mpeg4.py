@@ -4,6 +4,8 @@ from __future__ import annotations
 import math
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 import core.fml as fml
 from core.errors import ShowFaceError
@@ -128,3 +130,18 @@ def test_demo_story_to_fap_file_and_back(tmp_path, story):
     states = faps_to_states(seq)
     smiling = [s for s in states if s.expressions.get("smile", 0) > 0.5]
     assert smiling and all(s.t_ms < t.duration_ms for s in states)
+
+
+fap_values = st.dictionaries(
+    st.integers(1, 68), st.integers(-99999, 99999), max_size=8).flatmap(
+    lambda d: st.fixed_dictionaries({
+        n: (st.tuples(*[st.integers(0, 63)] * (4 if n == 1 else 6)) if n in (1, 2) else st.just(x))
+        for n, x in d.items()}))
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(fap_values, max_size=6), st.sampled_from([25, 30, 29.97, 12.5]),
+       st.from_regex(r"[A-Za-z0-9_-]{1,10}", fullmatch=True))
+def test_generated_fap_sequences_round_trip(frames, fps, name):
+    seq = FapSequence(name, fps, [FapFrame(i, v) for i, v in enumerate(frames)])
+    assert fap_file.loads(fap_file.dumps(seq)) == seq

@@ -80,3 +80,12 @@ def test_frame_times_cover_the_timeline():
     assert len(t.frame_times(25)) == 25 and t.frame_times(25)[1] == 40
     assert len(t.frame_times(30)) == 30
     assert len(tl("<act/>").frame_times()) == 1
+
+
+def test_head_angles_stay_within_the_model_ranges():
+    t = tl("<act><par><hdmv type='yaw' val='80' duration='2000'/><hdmv type='pitch' val='-30' duration='2000'/>"
+           "<hdmv type='roll' val='25' duration='2000'/></par></act>",
+           "<range type='left' val='60'/><range type='up' val='10'/><range type='roll' val='20'/>")
+    assert t.state(1000).head == {"yaw": 60, "pitch": -10, "roll": 20}
+    t = tl("<act><hdmv type='yaw' val='-80' duration='2000'/></act>", "<range type='left' val='60'/>")
+    assert t.state(1000).head == {"yaw": -80}      # only the left turn is limited
