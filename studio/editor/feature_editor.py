@@ -175,7 +175,8 @@ class FeatureEditor(QWidget):
         if not names or self.photo is None:
             self.window_.status("select a marked line of a photo first")
             return
-        f, image_id, photo = self._features().copy(), self.image_id, self.photo
+        original = self._features()
+        f, photo = original.copy(), self.photo
 
         def work(progress, cancelled):
             out = {}
@@ -187,7 +188,7 @@ class FeatureEditor(QWidget):
             return out
 
         def done(lines):
-            if lines and image_id == self.image_id:
+            if lines and original is self._features():  # still the photo it was run on
                 self._replace(lines, "snap all lines" if every else f"snap {names[0]}")
                 self.window_.status(f"snapped {len(lines)} line(s) to edges")
         self.window_.runner.run("snapping to edges", work, on_done=done,
@@ -211,10 +212,10 @@ class FeatureEditor(QWidget):
         if self.photo is None:
             self.window_.status("open a photo first")
             return
-        image_id, photo = self.image_id, self.photo
+        original, photo = self._features(), self.photo
 
         def done(found):
-            if found is None or image_id != self.image_id:
+            if found is None or original is not self._features():
                 return
             self._replace(dict(found.lines), "automatic first guess", dict(found.points))
             self.window_.status(f"first guess: {len(found.lines)} lines, {len(found.points)} points")

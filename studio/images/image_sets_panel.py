@@ -168,13 +168,15 @@ class ImageSetsPanel(QWidget):
             self.window_.show_error(exc)
             return None
 
+        project = self.project
+
         def done(learned: dict) -> None:
-            if not learned:
-                return
+            if not learned or project is not self.project:
+                return  # cancelled, or another project was opened meanwhile
             stack = self.window_.undo_stack
             stack.beginMacro(f"learn {len(learned)} FTF(s)")
             for name, ftf in learned.items():
-                self.window_.push(PutFtf(self.project, name, ftf))
+                self.window_.push(PutFtf(project, name, ftf))
             stack.endMacro()
             self.window_.status(f"learned {', '.join(learned)}")
         return self.window_.runner.run(f"learning {len(jobs)} FTF(s)", learn_jobs, jobs,
