@@ -1,7 +1,8 @@
 """`showface bench fml`: parse + resolve time for a generated story of 10,000 moves.
 
-Baselines in the same run: a plain lxml parse of the same text (what any XML reader must pay),
-and for the face state a frame loop over the resolved timeline.
+Baselines in the same run: a plain lxml parse of the same text (what any XML reader must pay)
+and an lxml parse with RELAX NG validation (what any schema-checking reader must pay). The face
+state is timed per frame over the resolved timeline.
 """
 from __future__ import annotations
 
@@ -45,7 +46,7 @@ def _best(fn, repeats: int) -> float:
 
 def run(quick: bool = False) -> dict:
     import core.fml as fml
-    from core.fml.parser import secure_parser
+    from core.fml.parser import schema, secure_parser
 
     text = generated_story()
     data = text.encode("utf-8")
@@ -53,6 +54,8 @@ def run(quick: bool = False) -> dict:
     doc = fml.parse(text)
     timeline = fml.resolve(doc)
     lxml_s = _best(lambda: etree.fromstring(data, secure_parser()), repeats)
+    validate_s = _best(lambda: schema().validate(etree.fromstring(data, secure_parser()).getroottree()),
+                       repeats)
     parse_s = _best(lambda: fml.parse(text), repeats)
     resolve_s = _best(lambda: fml.resolve(doc), repeats)
     dumps_s = _best(lambda: fml.dumps(doc), repeats)
@@ -63,10 +66,12 @@ def run(quick: bool = False) -> dict:
         "story_bytes": len(data),
         "story_duration_s": timeline.duration_ms / 1000.0,
         "baseline_lxml_parse_ms": 1000 * lxml_s,
+        "baseline_lxml_parse_and_relaxng_ms": 1000 * validate_s,
         "fml_parse_ms": 1000 * parse_s,
         "fml_resolve_ms": 1000 * resolve_s,
         "fml_parse_plus_resolve_ms": 1000 * (parse_s + resolve_s),
         "parse_plus_resolve_over_lxml_parse": (parse_s + resolve_s) / lxml_s,
+        "parse_over_lxml_parse_and_relaxng": parse_s / validate_s,
         "fml_write_ms": 1000 * dumps_s,
         "state_per_frame_us": 1e6 * state_s / max(len(frames), 1),
         "state_frames_per_s": len(frames) / state_s if state_s > 0 else float("inf"),
