@@ -19,6 +19,7 @@ from core.fml.source_map import SourceMap, Where
 
 SCHEMA_PATH = Path(__file__).with_name("fml.rng")
 MAX_BYTES = 50 * 1024 * 1024
+MAX_DEPTH = 64          # nested elements; deeper stories are refused (lxml's own limit is 256)
 _DECL_ENCODING = re.compile(r"""^(\s*<\?xml[^>]*?)\sencoding\s*=\s*("[^"]*"|'[^']*')""")
 _DTD = re.compile(r"<!(DOCTYPE|ENTITY)")
 _COMMENT = re.compile(r"<!--.*?-->", re.S)
@@ -60,7 +61,11 @@ def parse(text: str | bytes, source: str | Path | None = None) -> m.Document:
                                             entry.column or None))
     if not builder.problems:
         from core.fml.checks import check
-        builder.problems.extend(check(doc, file))
+        try:
+            builder.problems.extend(check(doc, file))
+        except RecursionError:
+            builder.problems.append(Problem("templates recall templates too deeply to check; "
+                                            "flatten them", file, doc.line, doc.col))
     if builder.problems:
         raise ValidationError(builder.problems, file=file)
     return doc
@@ -130,7 +135,11 @@ class _Builder:
                              self._pos(child))
         return doc
 
-    def node(self, el: etree._Element, parent_cls: type) -> m.Node | None:
+    def node(self, el: etree._Element, parent_cls: type, depth: int = 2) -> m.Node | None:
+        if depth > MAX_DEPTH:
+            self.problem(f"elements nest more than {MAX_DEPTH} deep here; flatten the story",
+                         self._pos(el))
+            return None
         cls = m.ELEMENTS.get(el.tag) if isinstance(el.tag, str) else None
         allowed = m.ALLOWED_CHILDREN.get(parent_cls, (m.Model, m.Story))
         if cls is None or cls not in allowed:
@@ -164,7 +173,7 @@ class _Builder:
         self._no_text(el)
         if hasattr(node, "children"):
             for child in el:
-                sub = self.node(child, cls)
+                sub = self.node(child, cls, depth + 1)
                 if sub is not None:
                     node.children.append(sub)
         else:

@@ -213,7 +213,11 @@ def resolve(doc: m.Document, events=None, timing: TalkTiming | None = None,
     declared = {e.name: e.val for e in doc.model.of(m.Event)}
     log = EventLog.build(declared, events)
     resolver = _Resolver(doc, log, timing or EstimatedTalkTiming())
-    story_end = resolver.story()
+    try:
+        story_end = resolver.story()
+    except RecursionError:
+        raise ShowFaceError("the story nests too deeply to resolve (templates within templates?)",
+                            file=doc.source, hint="flatten its containers or templates") from None
     moves = resolver.moves
     pending = None
     if resolver.pending:

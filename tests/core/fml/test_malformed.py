@@ -97,3 +97,28 @@ def test_error_message_names_the_file_when_loading(tmp_path):
 def test_multiline_start_tag_points_at_the_attribute():
     text = "<fml><story><act>\n<expr\n   type='smile'\n   val='300'/>\n</act></story></fml>"
     assert problems_of(text)[0].startswith("t.fml:4:4: <expr val>")
+
+
+def test_too_deep_nesting_is_refused_not_a_crash():
+    n = 80
+    text = "<fml><story><act>" + "<seq>" * n + "<nop/>" + "</seq>" * n + "</act></story></fml>"
+    found = problems_of(text)
+    assert len(found) == 1 and "nest more than 64 deep" in found[0] and found[0].startswith("t.fml:1:")
+    deeper = "<fml><story><act>" + "<seq>" * 300 + "</seq>" * 300 + "</act></story></fml>"
+    assert "Excessive depth" in problems_of(deeper)[0]
+
+
+def test_a_long_chain_of_templates_is_an_error_not_a_crash():
+    import core.fml as fml
+    from core.errors import ShowFaceError
+    n = 400
+    templates = "".join(f"<template name='t{i}'><seq><behaviour name='t{i + 1}'/></seq></template>"
+                        for i in range(n)) + f"<template name='t{n}'><nop/></template>"
+    text = f"<fml><model>{templates}</model><story><act><behaviour name='t0'/></act></story></fml>"
+    try:
+        doc = fml.parse(text)
+    except ShowFaceError as exc:
+        assert "too deeply" in exc.format()
+        return
+    with pytest.raises(ShowFaceError, match="too deeply"):
+        fml.resolve(doc)
