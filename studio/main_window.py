@@ -110,6 +110,12 @@ class MainWindow(QMainWindow):
             f"{folder} has changes that were not saved when ShowFace Studio last stopped.\n"
             "Recover them?") == QMessageBox.StandardButton.Yes
 
+    def ask_salvage(self, error: ShowFaceError) -> bool:
+        return QMessageBox.question(
+            self, "Cannot read the project file",
+            f"{error}\n\nRebuild the project from the photos, features and FTFs in its folder?"
+        ) == QMessageBox.StandardButton.Yes
+
     def ask_unsaved(self) -> str:
         """'save', 'discard' or 'cancel'."""
         answer = QMessageBox.question(
@@ -175,8 +181,10 @@ class MainWindow(QMainWindow):
             else:
                 project = store.load(folder)
         except ShowFaceError as exc:
-            self.show_error(exc, "Cannot open the project")
-            return False
+            if not ((folder / "images").is_dir() and self.ask_salvage(exc)):
+                self.show_error(exc, "Cannot open the project")
+                return False
+            project, recovered = store.salvage(folder, exc), True
         self.set_project(project, recovered)
         self._add_recent(project.folder)
         self.status(f"opened {project.folder}")

@@ -75,6 +75,7 @@ class Project:
         self.ftfs: dict[str, object] = {}   # name -> learned FTF (core.face.ftf)
         self.removed_ftfs: set[str] = set()  # their library files go at the next save
         self.problems: list[str] = []
+        self.salvaged = False  # rebuilt from its files: keep the unreadable project.json aside
         self.events = ProjectEvents()
 
     # --- lookup ------------------------------------------------------------------------

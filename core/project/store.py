@@ -92,6 +92,9 @@ def save(project: Project, folder: str | Path | None = None) -> Path:
         if not image.problem or not image.problem.endswith("photo not found"):
             image.problem = None
     ftf_store.save_library(project.ftfs, target / project.ftf_library, project.removed_ftfs)
+    if project.salvaged and (target / PROJECT_FILE).is_file():
+        shutil.copy2(target / PROJECT_FILE, target / (PROJECT_FILE + ".corrupt"))
+        project.salvaged = False
     project.removed_ftfs.clear()
     write_text_atomic(target / PROJECT_FILE, json.dumps(project.to_dict(), indent=1))
     project.folder = target
@@ -110,6 +113,33 @@ def _copy_members(project: Project, target: Path) -> None:
         elif src.is_file():
             dst.parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(src, dst)
+
+
+def salvage(folder: str | Path, error: ShowFaceError | None = None) -> Project:
+    """A project rebuilt from the folder's files when project.json cannot be read: every photo
+    under images/SET/ with its features file, and the FTF library. States come from IMM file
+    names or default to neutral; the unreadable project.json is kept as project.json.corrupt
+    at the next save."""
+    from core.project.photos import PHOTO_SUFFIXES  # noqa: PLC0415 - photos imports the model
+    from core.project.states import imm_state  # noqa: PLC0415
+
+    folder = _project_folder(folder)
+    project = Project(folder.name, folder)
+    project.problems.append(f"{error or folder / PROJECT_FILE}; rebuilt from the files in the "
+                            "folder: check the photos' states")
+    project.salvaged = True
+    for set_dir in sorted(p for p in (folder / "images").glob("*") if p.is_dir()):
+        for photo in sorted(set_dir.iterdir()):
+            if photo.suffix.lower() not in PHOTO_SUFFIXES:
+                continue
+            rel = photo.relative_to(folder).as_posix()
+            image = ModelImage(project.new_image_id(f"{set_dir.name}-{photo.stem}"), rel,
+                               imm_state(photo.name), Path(rel).with_suffix(".features.json").as_posix())
+            _load_features(project, image)
+            project.image_set(set_dir.name, create=True).images.append(image)
+    project.ftfs, problems = ftf_store.load_library(folder / project.ftf_library)
+    project.problems += problems
+    return project
 
 
 # --- recovery ------------------------------------------------------------------------------

@@ -26,6 +26,7 @@ def make_window(qtbot, tmp_path, name="settings.ini"):
     window = MainWindow(QSettings(str(tmp_path / name), QSettings.Format.IniFormat), autosave_ms=3_600_000)
     window.ask_unsaved = lambda: "discard"
     window.ask_recover = lambda folder: True
+    window.ask_salvage = lambda error: False
     qtbot.addWidget(window)
     window.show()
     qtbot.waitExposed(window)

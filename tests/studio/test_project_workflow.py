@@ -2,6 +2,8 @@
 corrupt project file and a corrupt member; autosave and recovery."""
 from __future__ import annotations
 
+import shutil
+
 import numpy as np
 import pytest
 
@@ -100,6 +102,15 @@ def test_corrupt_project_file_gives_message_and_keeps_the_rest(window, qtbot, tm
     features = window.project.image(neutral_id).features
     window.push(MovePoint(features, PointRef("Chin"), (1.0, 2.0)))
     assert np.allclose(features.points["Chin"], (1, 2))
+
+    # the corrupt project's photos, features and FTFs are still usable: rebuilt on request
+    shutil.copytree(folder / "images", bad / "images")
+    window.ask_salvage = lambda error: "project.json" in str(error)
+    assert window.open_project(bad) and window.modified
+    assert [im.state for im in window.project.images()] == ["neutral", "expr:smile"]
+    assert "rebuilt" in window.messages[-1]
+    window.ask_salvage = lambda error: False
+    assert window.open_project(folder)
 
     # a corrupt member: the other photo still opens with its features
     (folder / window.project.image(neutral_id).features_file).write_text("{oops", "utf-8")

@@ -157,3 +157,18 @@ def test_stories_are_listed_and_saved(project):
     stack.undo()
     stack.undo()
     assert project.stories == []
+
+
+def test_salvage_rebuilds_a_project_whose_file_is_corrupt(project):
+    store.save(project)
+    (project.folder / "project.json").write_text("garbage", "utf-8")
+    with pytest.raises(ShowFaceError) as err:
+        store.load(project.folder)
+    rebuilt = store.salvage(project.folder, err.value)
+    assert [im.image for im in rebuilt.images()] == [im.image for im in project.images()]
+    assert [im.state for im in rebuilt.images()] == ["neutral", "expr:smile"]  # IMM names
+    assert rebuilt.images()[1].features == project.images()[1].features
+    assert "project.json" in rebuilt.problems[0]
+    store.save(rebuilt)
+    assert (project.folder / "project.json.corrupt").read_text() == "garbage"
+    assert store.load(project.folder).problems == []
