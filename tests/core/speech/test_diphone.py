@@ -12,7 +12,7 @@ from core.speech.diphone.align import align_recording, clean_phonemes
 from core.speech.diphone.bank import DiphoneBank, build_bank, cut_diphones, normalize_power
 from core.speech.diphone.classes import is_pause, phoneme_distance
 from core.speech.diphone.grid import load_grid_clip
-from core.speech.diphone.pitch import _diphone_f0, normalize_pitch
+from core.speech.diphone.pitch import edge_f0, normalize_pitch
 from core.speech.diphone.voice import DiphoneVoice
 from core.speech.espeak import EspeakVoice
 
@@ -94,20 +94,26 @@ def test_power_normalization_levels_each_phoneme(recordings):
     assert abs(np.median(after) - 1.0) < 0.1
 
 
-def test_pitch_normalization_brings_two_pitches_together(recordings):
+def test_pitch_normalization_makes_diphones_meet_at_one_pitch(recordings):
     _, (r1, r2) = recordings          # rendered at eSpeak pitch 70 and pitch 35
     sr = r1.sample_rate
-    groups = [cut_diphones(r.audio, sr, align_recording(r.audio, sr, t), t) for r, t in ((r1, T1), (r2, T2))]
+    high, low = (cut_diphones(r.audio, sr, align_recording(r.audio, sr, t), t) for r, t in ((r1, T1), (r2, T2)))
 
-    def ratio():
-        high, low = ([f for f in (_diphone_f0(d, sr) for d in g) if f] for g in groups)
-        return np.median(high) / np.median(low)
-    before = ratio()
-    done = normalize_pitch(groups[0] + groups[1], sr)
-    after = ratio()
-    assert done["shifted"] > 10
-    assert before > 1.3
-    assert after < 1.0 + 0.5 * (before - 1.0)
+    def mismatch():   # pitch step where a diphone of one rendering meets one of the other
+        steps = []
+        for a in high:
+            for b in low:
+                if a.right == b.left:
+                    fa, fb = edge_f0(a, sr)[1], edge_f0(b, sr)[0]
+                    if fa and fb:
+                        steps.append(abs(np.log(fa / fb)))
+        return np.median(steps), len(steps)
+    before, n = mismatch()
+    done = normalize_pitch(high + low, sr)
+    after, _ = mismatch()
+    assert n > 10 and done["shifted"] > 10
+    assert before > np.log(1.3)
+    assert after < 0.5 * before
 
 
 def test_missing_diphones_fall_back_by_class_never_to_silence(bank):
