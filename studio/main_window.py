@@ -66,6 +66,11 @@ class MainWindow(QMainWindow):
         self.autosave_timer.timeout.connect(self.autosave_now)
         self.autosave_timer.start()
         self._attach(self.project)
+        geometry, state = self.settings.value("geometry"), self.settings.value("window_state")
+        if geometry is not None:
+            self.restoreGeometry(geometry)
+        if state is not None:
+            self.restoreState(state)
 
     # --- API for panels -------------------------------------------------------------------
     def push(self, command: Command) -> None:
@@ -304,9 +309,13 @@ class MainWindow(QMainWindow):
         marking.addActions(self.editor.actions_)
         marking.addSeparator()
         add(marking, "&Learn FTFs", "Ctrl+L", lambda: self.images_panel.learn())
+        add(marking, "Next photo", "PgDown", lambda: self.images_panel.step(1))
+        add(marking, "Previous photo", "PgUp", lambda: self.images_panel.step(-1))
         self.view_menu = self.menuBar().addMenu("&View")
         for dock in (self.images_dock, self.undo_dock):
             self.view_menu.addAction(dock.toggleViewAction())
+        help_menu = self.menuBar().addMenu("&Help")
+        add(help_menu, "&Keyboard and mouse", "F1", self.show_help)
         toolbar = QToolBar("Marking")
         toolbar.setObjectName("marking_toolbar")
         toolbar.addActions([undo, redo])
@@ -314,11 +323,31 @@ class MainWindow(QMainWindow):
         toolbar.addActions(self.editor.actions_[:8])
         self.addToolBar(toolbar)
 
+    def help_text(self) -> str:
+        rows = [(a.text().replace("&", ""), a.shortcut().toString())
+                for a in self.findChildren(QAction) if not a.shortcut().isEmpty()]
+        keys = "".join(f"<tr><td>{t}</td><td><b>{k}</b></td></tr>" for t, k in sorted(set(rows)))
+        return ("<h3>Marking with the mouse</h3><ul>"
+                "<li>Pick a feature in the list, then click on the photo to add its points "
+                "(a click on a segment inserts a point there).</li>"
+                "<li>Drag a point to move it; right-click (or Ctrl+click) deletes it.</li>"
+                "<li>Arrow keys nudge the last point (Shift: 10 px); Delete removes it.</li>"
+                "<li>Wheel zooms, middle button or Space+drag pans.</li></ul>"
+                f"<h3>Keys</h3><table>{keys}</table>")
+
+    def show_help(self) -> None:
+        box = QMessageBox(QMessageBox.Icon.Information, "ShowFace Studio help", self.help_text(),
+                          QMessageBox.StandardButton.Ok, self)
+        box.setAttribute(Qt.WidgetAttribute.WA_DeleteOnClose)
+        box.open()
+
     # --- closing --------------------------------------------------------------------------------
     def closeEvent(self, event) -> None:
         if not self._may_discard():
             event.ignore()
             return
+        self.settings.setValue("geometry", self.saveGeometry())
+        self.settings.setValue("window_state", self.saveState())
         self.shutdown()
         if self.project.folder is not None:  # saved or discarded on purpose: nothing to recover
             store.discard_recovery(self.project.folder)

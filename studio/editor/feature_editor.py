@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from PySide6.QtCore import Qt, Signal
 from PySide6.QtGui import QAction, QKeySequence
-from PySide6.QtWidgets import QListWidget, QListWidgetItem, QSplitter, QVBoxLayout, QWidget
+from PySide6.QtWidgets import QLabel, QListWidget, QListWidgetItem, QSplitter, QVBoxLayout, QWidget
 
 from core.errors import ShowFaceError
 from core.face.editing import ReplaceLines
@@ -58,9 +58,16 @@ class FeatureEditor(QWidget):
         self.photo = None
         self.list = FeatureList()
         self.canvas = FeatureCanvas(window.push)
+        self.header = QLabel()
+        self.header.setTextFormat(Qt.TextFormat.PlainText)
+        canvas_box = QWidget()
+        column = QVBoxLayout(canvas_box)
+        column.setContentsMargins(0, 0, 0, 0)
+        column.addWidget(self.header)
+        column.addWidget(self.canvas, 1)
         splitter = QSplitter()
         splitter.addWidget(self.list)
-        splitter.addWidget(self.canvas)
+        splitter.addWidget(canvas_box)
         splitter.setStretchFactor(1, 1)
         splitter.setSizes([170, 1000])
         layout = QVBoxLayout(self)
@@ -69,6 +76,7 @@ class FeatureEditor(QWidget):
         self.list.currentItemChanged.connect(lambda *_: self.canvas.select(self.list.current_name()))
         self.canvas.feature_clicked.connect(self.list.select_name)
         self.canvas.status.connect(window.status)
+        self.canvas.zoomed.connect(lambda _s: self._update_header())
         self.actions_ = self._make_actions()
         self.addActions(self.actions_)
 
@@ -117,6 +125,7 @@ class FeatureEditor(QWidget):
             self.canvas.set_photo(None)
             self.canvas.set_features(None, None)
             self.list.set_done(set())
+            self._update_header()
             return
         image = self.project.image(image_id)
         try:
@@ -127,7 +136,18 @@ class FeatureEditor(QWidget):
         self.canvas.set_photo(self.photo)
         self.canvas.set_features(image.features, self._notify(image_id))
         self.list.set_done(image.done())
+        self._update_header()
         self.image_shown.emit(image_id)
+
+    def _update_header(self) -> None:
+        if self.image_id is None:
+            self.header.setText("no photo: import one in Model image sets")
+            return
+        image = self.project.image(self.image_id)
+        self.header.setText(f"{image.image}  ·  {image.state}  ·  {len(image.done())}/"
+                            f"{self.list.count()} features marked  ·  zoom "
+                            f"{self.canvas.scale_factor * 100:.0f}%"
+                            + (f"  ·  ⚠ {image.problem}" if image.problem else ""))
 
     def on_features_changed(self, image_id: str, name: str) -> None:
         if image_id != self.image_id:
@@ -136,6 +156,7 @@ class FeatureEditor(QWidget):
         if self.canvas.show_regions:
             self.canvas.set_show_regions(True)
         self.list.set_done(self.project.image(image_id).done())
+        self._update_header()
 
     # --- marking actions ------------------------------------------------------------------------
     def _features(self):

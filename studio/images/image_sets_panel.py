@@ -8,7 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from PySide6.QtCore import Qt, Signal
-from PySide6.QtWidgets import (QComboBox, QFileDialog, QHBoxLayout, QInputDialog, QPushButton,
+from PySide6.QtWidgets import (QComboBox, QFileDialog, QHBoxLayout, QInputDialog, QLabel, QPushButton,
                                QTreeWidget, QTreeWidgetItem, QVBoxLayout, QWidget)
 
 from core.errors import ShowFaceError
@@ -39,22 +39,29 @@ class ImageSetsPanel(QWidget):
         self.import_button = QPushButton("Import photos…")
         self.remove_button = QPushButton("Remove")
         self.learn_button = QPushButton("Learn FTFs")
-        self.learn_button.setToolTip("learn an FTF from neutral to every other tagged state")
+        self.learn_button.setToolTip("learn an FTF from the 'from' state to every other tagged state")
+        self.learn_from = QComboBox()
+        self.learn_from.setToolTip("the source state of the FTFs to learn")
         row = QHBoxLayout()
         row.addWidget(self.state, 1)
         row.addWidget(self.tag_button)
         buttons = QHBoxLayout()
-        for b in (self.import_button, self.remove_button, self.learn_button):
+        for b in (self.import_button, self.remove_button):
             buttons.addWidget(b)
+        learn_row = QHBoxLayout()
+        learn_row.addWidget(QLabel("from"))
+        learn_row.addWidget(self.learn_from, 1)
+        learn_row.addWidget(self.learn_button)
         layout = QVBoxLayout(self)
         layout.addWidget(self.tree, 1)
         layout.addLayout(row)
         layout.addLayout(buttons)
+        layout.addLayout(learn_row)
         self.tree.currentItemChanged.connect(self._current_changed)
         self.tag_button.clicked.connect(lambda: self.tag(self.state.currentText()))
         self.import_button.clicked.connect(self.ask_import)
         self.remove_button.clicked.connect(self.remove_current)
-        self.learn_button.clicked.connect(lambda: self.learn())
+        self.learn_button.clicked.connect(self._learn_clicked)
 
     @property
     def project(self):
@@ -80,6 +87,17 @@ class ImageSetsPanel(QWidget):
                     self.tree.setCurrentItem(item)
             top.setExpanded(True)
         self.tree.blockSignals(False)
+        self._fill_learn_from()
+
+    def _fill_learn_from(self) -> None:
+        current = self.learn_from.currentText() or "neutral"
+        self.learn_from.clear()
+        self.learn_from.addItems(self.project.states() or ["neutral"])
+        self.learn_from.setCurrentText(current if current in self.project.states() else "neutral")
+
+    def _learn_clicked(self) -> None:
+        src = self.learn_from.currentText() or "neutral"
+        self.learn([(src, s) for s in self.project.states() if s != src and self.project.pairs(src, s)])
 
     def update_marked(self, image_id: str, _name: str = "") -> None:
         item = self._item(image_id)
@@ -98,6 +116,15 @@ class ImageSetsPanel(QWidget):
     def current_id(self) -> str | None:
         item = self.tree.currentItem()
         return None if item is None else item.data(0, Qt.ItemDataRole.UserRole)
+
+    def step(self, delta: int) -> None:
+        """Select the next (or previous) photo of the project."""
+        ids = [im.id for im in self.project.images()]
+        if not ids:
+            return
+        current = self.current_id()
+        index = (ids.index(current) + delta) % len(ids) if current in ids else 0
+        self.select(ids[index])
 
     def select(self, image_id: str) -> None:
         item = self._item(image_id)
@@ -158,9 +185,10 @@ class ImageSetsPanel(QWidget):
 
     def learn(self, transitions: list[tuple[str, str]] | None = None) -> int | None:
         """Learn FTFs on the task runner; the task id, or None when there is nothing to learn."""
-        transitions = transitions or default_transitions(self.project)
+        if transitions is None:
+            transitions = default_transitions(self.project)
         if not transitions:
-            self.window_.status("tag a neutral photo and another state of the same person first")
+            self.window_.status("tag two photos of one person with the 'from' state and another first")
             return None
         try:
             jobs = learning_jobs(self.project, transitions)

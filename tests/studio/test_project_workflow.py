@@ -151,3 +151,19 @@ def test_runner_cancel_drops_the_result(window, qtbot):
     go.set()
     qtbot.waitUntil(lambda: not window.runner.busy, timeout=5000)
     assert got == [] and not window.progress.isVisibleTo(window)
+
+
+def test_learn_from_another_state_and_photo_stepping(window, qtbot, imm):
+    neutral_id, smile_id = _import_pair(window, imm)
+    panel = window.images_panel
+    assert [panel.learn_from.itemText(i) for i in range(panel.learn_from.count())] == ["expr:smile", "neutral"]
+    panel.learn_from.setCurrentText("expr:smile")
+    with qtbot.waitSignal(window.runner.finished, timeout=30_000):
+        panel.learn_button.click()
+    assert list(window.project.ftfs) == ["expr:smile->neutral"]
+    assert window.project.ftfs["expr:smile->neutral"].from_state == "expr:smile"
+    panel.select(neutral_id)
+    panel.step(1)
+    assert window.editor.image_id == smile_id and "expr:smile" in window.editor.header.text()
+    panel.step(1)
+    assert window.editor.image_id == neutral_id
