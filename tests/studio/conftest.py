@@ -6,7 +6,7 @@ import shutil
 import threading
 
 import pytest
-from PySide6.QtCore import QSettings
+from gui_driving import make_window
 
 
 @pytest.fixture(autouse=True)
@@ -18,19 +18,6 @@ def no_thread_left(request):
         t.join(timeout=5)
     left = [t.name for t in left if t.is_alive()]
     assert not left, f"{request.node.name} left threads running: {left}"
-
-
-def make_window(qtbot, tmp_path, name="settings.ini"):
-    from studio.main_window import MainWindow
-
-    window = MainWindow(QSettings(str(tmp_path / name), QSettings.Format.IniFormat), autosave_ms=3_600_000)
-    window.ask_unsaved = lambda: "discard"
-    window.ask_recover = lambda folder: True
-    window.ask_salvage = lambda error: False
-    qtbot.addWidget(window)
-    window.show()
-    qtbot.waitExposed(window)
-    return window
 
 
 @pytest.fixture

@@ -1,7 +1,7 @@
 """Driving the canvas like a user: mouse events at image points, sent to a view's viewport."""
 from __future__ import annotations
 
-from PySide6.QtCore import QEvent, QPointF, Qt
+from PySide6.QtCore import QEvent, QPointF, QSettings, Qt
 from PySide6.QtGui import QMouseEvent
 from PySide6.QtWidgets import QApplication
 
@@ -30,3 +30,16 @@ def drag(view, start, end, steps=4):
         send_mouse(view, QEvent.Type.MouseMove, start[0] + (end[0] - start[0]) * t,
                    start[1] + (end[1] - start[1]) * t)
     send_mouse(view, QEvent.Type.MouseButtonRelease, *end)
+
+
+def make_window(qtbot, tmp_path, name="settings.ini"):
+    from studio.main_window import MainWindow
+
+    window = MainWindow(QSettings(str(tmp_path / name), QSettings.Format.IniFormat), autosave_ms=3_600_000)
+    window.ask_unsaved = lambda: "discard"
+    window.ask_recover = lambda folder: True
+    window.ask_salvage = lambda error: False
+    qtbot.addWidget(window)
+    window.show()
+    qtbot.waitExposed(window)
+    return window

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import pytest
 
-from conftest import make_window
+from gui_driving import make_window
 from studio import app
 
 pytestmark = [pytest.mark.qt_log_level_fail("WARNING"),

@@ -7,7 +7,7 @@ import shutil
 import numpy as np
 import pytest
 
-from conftest import make_window
+from gui_driving import make_window
 from core.face.editing import MovePoint, PointRef
 from core.project import store
 
