@@ -50,7 +50,8 @@ def splice_words(words: Sequence[str], recordings: Sequence[Recording], sample_r
 
 def speaker_similarity(grid_dir: str | Path, held_out: Sequence[str] = DEFAULT_HELD_OUT,
                        train: Sequence[str] | None = None, n_train: int = 10,
-                       search: str | None = "fft", voice: DiphoneVoice | None = None) -> dict:
+                       search: str | None = "fft", voice: DiphoneVoice | None = None,
+                       durations: str = "speaker") -> dict:
     """Cepstral distances of eSpeak, the diphone voice and word splicing to the real recordings
     of held-out clips; the voice is built from `train` (default: the first `n_train` other clips)."""
     ids = grid_ids(grid_dir)
@@ -64,7 +65,7 @@ def speaker_similarity(grid_dir: str | Path, held_out: Sequence[str] = DEFAULT_H
     t0 = time.perf_counter()
     if voice is None:
         bank = build_bank(training, name="grid s1", espeak=espeak)
-        voice = DiphoneVoice(bank, espeak=espeak, search=search)
+        voice = DiphoneVoice(bank, espeak=espeak, search=search, durations=durations)
     build_s = time.perf_counter() - t0
     rows = []
     for clip in held_out:

@@ -19,6 +19,7 @@ from core.speech.audio_io import resample
 from core.speech.diphone.align import clean_phonemes, default_espeak
 from core.speech.diphone.bank import PAUSE_HALF_MS, Diphone, DiphoneBank, cut_diphones
 from core.speech.diphone.classes import PAUSE, is_pause, phoneme_distance
+from core.speech.diphone.durations import limit_targets, warp
 from core.speech.diphone.coupling import (Join, concatenate, join_discontinuity, join_mismatch,
                                           nominal_coupling, search_coupling)
 from core.speech.types import Phoneme, Utterance, Word
@@ -50,10 +51,13 @@ class DiphoneVoice:
     instance per diphone, as a thesis-style bank would hold)."""
 
     def __init__(self, bank: DiphoneBank, espeak=None, search: str | None = "fft",
-                 selection: str = "best", crossfade: int = 32):
+                 selection: str = "best", crossfade: int = 32, durations: str = "speaker"):
         if selection not in ("best", "typical"):
             raise ValueError(f"selection must be 'best' or 'typical', not {selection!r}")
+        if durations not in ("speaker", "espeak"):
+            raise ValueError(f"durations must be 'speaker' or 'espeak', not {durations!r}")
         self.bank, self.search, self.selection, self.crossfade = bank, search, selection, crossfade
+        self.durations = durations
         self._espeak = espeak
         self._feats = {id(d): (_edge_features(d.audio, d.start), _edge_features(d.audio, d.end))
                        for d in bank.diphones}
@@ -196,7 +200,20 @@ class DiphoneVoice:
         self.last_plan = plan
         self.last_joins = {"positions": [p for p, a, b in zip(join_pos, plan.units, plan.units[1:])
                                          if not b.follows(a)], "joins": joins}
-        return Utterance(audio, self.sample_rate, *self._timing(phonemes, plan, bounds, len(audio), render))
+        edges = np.maximum.accumulate(np.clip(np.array([0.0, *bounds, len(audio)], float), 0, len(audio)))
+        if self.durations == "espeak":
+            audio, edges = self._follow_espeak(audio, edges, phonemes)
+        return Utterance(audio, self.sample_rate, *self._timing(phonemes, edges, render))
+
+    def _follow_espeak(self, audio, edges, phonemes):
+        """Each phoneme time-scaled (WSOLA) to eSpeak's duration for it; the pauses at the two
+        ends keep their own length."""
+        want = np.diff(edges).copy()
+        for i, p in enumerate(phonemes[:len(want)]):
+            if 0 < i < len(want) - 1 or not is_pause(p.symbol):
+                want[i] = (p.end_ms - p.start_ms) * self.sample_rate / 1000.0
+        target = limit_targets(edges, np.concatenate([[0.0], np.cumsum(want)]))
+        return warp(audio, self.sample_rate, edges, target), target
 
     def _pause_gaps(self, phonemes, plan: Plan, joins: list[Join]) -> list[int]:
         """Zeros to add inside a pause that eSpeak holds longer than the two diphone halves."""
@@ -215,13 +232,10 @@ class DiphoneVoice:
             gaps.append(max(0, int(want * sr / 1000.0) - have))
         return gaps
 
-    def _timing(self, phonemes, plan: Plan, bounds: list[int], n: int, render: Utterance):
+    def _timing(self, phonemes, edges_samples, render: Utterance):
         """Phonemes and words timed on the output: phoneme k ends at unit k's boundary."""
-        ms = 1000.0 / self.sample_rate
-        used = [p for i, p in enumerate(phonemes)
-                if not (i and is_pause(p.symbol) and is_pause(phonemes[i - 1].symbol))]
-        edges = [0.0] + [b * ms for b in bounds] + [n * ms]
-        edges = list(np.maximum.accumulate(np.clip(edges, 0.0, n * ms)))
+        edges = list(np.asarray(edges_samples, float) * 1000.0 / self.sample_rate)
+        used = phonemes
         out = [Phoneme(p.symbol, float(edges[i]), float(edges[i + 1]), p.stressed)
                for i, p in enumerate(used[:len(edges) - 1])]
         words = []

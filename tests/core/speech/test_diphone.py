@@ -160,3 +160,21 @@ def test_voice_folder_speaks_the_same(bank, tmp_path):
     assert [w.text for w in a.words] == T2.split()
     ends = [p.end_ms for p in a.phonemes]
     assert ends == sorted(ends) and abs(ends[-1] - a.duration_ms) < 1.0
+
+
+def test_phonemes_can_follow_espeaks_durations(bank):
+    voice = DiphoneVoice(bank, durations="espeak")
+    utt = voice.synthesize(T2)
+    speech = lambda ps: [p for p in ps if not is_pause(p.symbol)]  # noqa: E731 - end pauses keep their length
+    ref = speech(clean_phonemes(EspeakVoice().synthesize(T2).phonemes))
+    got = utt.phonemes
+    assert [p.symbol for p in speech(got)] == [p.symbol for p in ref]
+    d_got = np.array([p.end_ms - p.start_ms for p in speech(got)])
+    d_ref = np.array([p.end_ms - p.start_ms for p in ref])
+    own = np.array([p.end_ms - p.start_ms for p in speech(DiphoneVoice(bank).synthesize(T2).phonemes)])
+    assert np.abs(d_got - d_ref).mean() < 0.25 * np.abs(own - d_ref).mean()
+    assert abs(got[-1].end_ms - utt.duration_ms) < 1.0
+    sr = utt.sample_rate    # the sound moved with the times: vowels stay loud, pauses quiet
+    level = lambda p: np.sqrt(np.mean(utt.audio[int(p.start_ms * sr / 1000):int(p.end_ms * sr / 1000)] ** 2))  # noqa: E731
+    vowels = [level(p) for p in got if p.symbol in ("eI", "aU", "V", "oU", "0")]
+    assert min(vowels) > 0.02
