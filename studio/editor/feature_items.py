@@ -80,8 +80,8 @@ class FeatureItems:
         controls = set(line.control)
         dots, squares = QPainterPath(), QPainterPath()
         r = radius * (1.0 if selected else 0.7)
-        # other lines show only their control points once dense (smoothed): less clutter
-        every = selected or len(line.points) <= 12
+        # other lines show only their control points: the selected one is being edited
+        every = selected
         for i, (x, y) in enumerate(line.points):
             if i in controls:
                 squares.addRect(QRectF(x - r * 1.3, y - r * 1.3, r * 2.6, r * 2.6))
