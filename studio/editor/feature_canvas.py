@@ -15,7 +15,8 @@ from PySide6.QtWidgets import QGraphicsPixmapItem
 
 from core.face.editing import (DeletePoint, InsertPoint, MovePoint, PlacePoint, PointerEvent,
                                PointRef, click_action, nearest_point)
-from core.face.features import FaceFeatures, FeatureLine
+from core.face.features import FaceFeatures
+from core.face.segments import control_points
 from studio.editor import marking_ops
 from studio.editor.feature_items import FeatureItems
 from studio.editor.photo_view import PhotoView
@@ -91,6 +92,9 @@ class FeatureCanvas(PhotoView):
             if self._drag is not None and self._drag[0].name == name and self._drag_xy is not None:
                 line = line.copy()
                 line.points[self._drag[0].index] = self._drag_xy
+            if not line.control and len(line.points) > 1:
+                line = line.copy()  # show where the segments will be, found from the geometry
+                line.control = control_points(name, line.points)
             items.draw_line(line, marking_ops.smoothed_preview(name, line), radius, selected,
                             self.show_all_marks)
         elif name in f.points:

@@ -8,7 +8,7 @@ import pytest
 
 from core.commands import CommandStack
 from core.errors import ShowFaceError
-from core.face.features import FaceFeatures, FeatureLine
+from core.face.features import FeatureLine
 from core.project import Project, store
 from core.project.commands import AddImage, AddStory, PutFtf, RemoveImage, SetState
 from core.project.photos import import_photo, read_rgb
