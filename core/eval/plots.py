@@ -1,0 +1,102 @@
+"""The report's pictures, as PNG: matplotlib with the Agg backend (never a GUI), and photo
+strips composed with numpy/OpenCV."""
+from __future__ import annotations
+
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from core.atomic import write_bytes_atomic
+
+COLOURS = {"none": "#999999", "fix": "#1f77b4", "morph": "#ff7f0e", "real": "#2ca02c",
+           "animation": "#1f77b4", "rendered": "#9467bd"}
+
+
+def _pyplot():
+    import matplotlib
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+    return plt
+
+
+def _save(fig, path: Path) -> Path:
+    import io
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
+    _pyplot().close(fig)
+    write_bytes_atomic(path, buf.getvalue())
+    return path
+
+
+def per_person_bars(per_person: dict, path: Path, ylabel: str, title: str) -> Path:
+    """One panel per state: per person, a bar per generator (per_person[state][gen][person])."""
+    plt = _pyplot()
+    states = list(per_person)
+    fig, axes = plt.subplots(len(states), 1, figsize=(9, 2.4 * len(states)), squeeze=False)
+    for ax, s in zip(axes[:, 0], states):
+        gens = list(per_person[s])
+        people = list(per_person[s][gens[0]])
+        x = np.arange(len(people))
+        w = 0.8 / len(gens)
+        for i, g in enumerate(gens):
+            ax.bar(x + (i - (len(gens) - 1) / 2) * w, [per_person[s][g][p] for p in people], w,
+                   label=g if g != "none" else "untransformed", color=COLOURS.get(g))
+        ax.set_xticks(x, people, fontsize=8)
+        ax.set_title(s.replace("_", " "), fontsize=10)
+        ax.set_ylabel(ylabel, fontsize=8)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0, 0].legend(fontsize=8, ncol=len(gens))
+    axes[-1, 0].set_xlabel("IMM person", fontsize=8)
+    fig.suptitle(title, fontsize=11)
+    return _save(fig, path)
+
+
+def curves(series: list[tuple[str, dict[str, np.ndarray]]], path: Path, ylabel: str,
+           fps: float) -> Path:
+    """One panel per clip, one line per named signal (per frame)."""
+    plt = _pyplot()
+    fig, axes = plt.subplots(len(series), 1, figsize=(9, 2.3 * len(series)), squeeze=False)
+    for ax, (title, signals) in zip(axes[:, 0], series):
+        for name, y in signals.items():
+            ax.plot(np.arange(len(y)) / fps, y, label=name, color=COLOURS.get(name), lw=1.4)
+        ax.set_title(title, fontsize=10)
+        ax.set_ylabel(ylabel, fontsize=8)
+        ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=8)
+    axes[-1, 0].set_xlabel("time (s)", fontsize=8)
+    return _save(fig, path)
+
+
+def bars(values: dict[str, float], path: Path, ylabel: str, title: str) -> Path:
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 3))
+    ax.bar(list(values), list(values.values()), color="#1f77b4")
+    for i, v in enumerate(values.values()):
+        ax.text(i, v, f"{v:.1f}", ha="center", va="bottom", fontsize=8)
+    ax.set_ylabel(ylabel, fontsize=9)
+    ax.set_title(title, fontsize=10)
+    ax.grid(axis="y", alpha=0.3)
+    return _save(fig, path)
+
+
+def _label(tile: np.ndarray, text: str) -> np.ndarray:
+    out = np.vstack([np.full((18, tile.shape[1], 3), 255, np.uint8), tile])
+    cv2.putText(out, text, (3, 13), cv2.FONT_HERSHEY_SIMPLEX, 0.4, (0, 0, 0), 1, cv2.LINE_AA)
+    return out
+
+
+def strip(rows: list[list[tuple[str, np.ndarray]]], path: Path) -> Path:
+    """A grid of labelled RGB tiles (each row the same height), saved as PNG."""
+    built = []
+    for row in rows:
+        tiles = [_label(t, name) for name, t in row]
+        built.append(np.hstack([np.pad(t, ((2, 2), (2, 2), (0, 0)), constant_values=255)
+                                for t in tiles]))
+    width = max(r.shape[1] for r in built)
+    built = [np.pad(r, ((0, 0), (0, width - r.shape[1]), (0, 0)), constant_values=255)
+             for r in built]
+    ok, png = cv2.imencode(".png", cv2.cvtColor(np.vstack(built), cv2.COLOR_RGB2BGR),
+                           [cv2.IMWRITE_PNG_COMPRESSION, 9])
+    write_bytes_atomic(path, png.tobytes())
+    return path
