@@ -309,8 +309,8 @@ class MainWindow(QMainWindow):
         marking.addActions(self.editor.actions_)
         marking.addSeparator()
         add(marking, "&Learn FTFs", "Ctrl+L", lambda: self.images_panel.learn())
-        add(marking, "Next photo", "PgDown", lambda: self.images_panel.step(1))
-        add(marking, "Previous photo", "PgUp", lambda: self.images_panel.step(-1))
+        add(marking, "Next photo", "Ctrl+PgDown", lambda: self.images_panel.step(1))
+        add(marking, "Previous photo", "Ctrl+PgUp", lambda: self.images_panel.step(-1))
         self.view_menu = self.menuBar().addMenu("&View")
         for dock in (self.images_dock, self.undo_dock):
             self.view_menu.addAction(dock.toggleViewAction())
