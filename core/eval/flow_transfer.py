@@ -3,9 +3,9 @@
 An optical-flow system (MikeTalk, the thesis's first ShowFace) learns a dense flow between two
 photos of one person. To animate someone else, the best it can do is carry that flow over: here
 the model's head motion between the two shots is removed first (as FTF learning does), the dense
-Farneback flow neutral -> state is computed on the model's photos, moved into the target's face by
-the similarity between the two faces' features, and the flows of several models are combined by
-a per-pixel median. The target's photo is then warped along the combined flow. It is blind to
+flow neutral -> state is computed on the model's photos and moved into the target's face by the
+similarity between the two faces' features (both core.face.morph.FlowMorph), and the flows of
+several models are combined by a per-pixel median. The target's photo is then warped along the combined flow. It is blind to
 features: the measures show what that costs.
 """
 from __future__ import annotations
@@ -13,42 +13,29 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from core.eval.imaging import affine, feature_similarity
+from core.eval.imaging import affine
 from core.face.align import rigid_motion
 from core.face.features import FaceFeatures
 
-FARNEBACK = dict(pyr_scale=0.5, levels=5, winsize=21, iterations=5, poly_n=7, poly_sigma=1.5,
-                 flags=0)
 FIXED_POINT_STEPS = 4
 
 
-def _grey(image: np.ndarray) -> np.ndarray:
-    return cv2.cvtColor(image, cv2.COLOR_RGB2GRAY) if image.ndim == 3 else image
-
-
 def model_flow(neutral: np.ndarray, neutral_f: FaceFeatures, state: np.ndarray,
-               state_f: FaceFeatures) -> np.ndarray:
-    """Forward flow (H, W, 2) on the model's neutral pixels: neutral(x) ≈ state(x + flow(x)),
-    after moving the state photo back by the model's rigid head motion."""
+               state_f: FaceFeatures, method: str = "dis"):
+    """The model's core.face.morph.FlowMorph neutral -> state, learned after moving the state
+    photo back by the model's rigid head motion (so the flow holds the facial action only)."""
+    from core.face.morph import FlowMorph
     h, w = neutral.shape[:2]
-    back = rigid_motion(neutral_f, state_f).inverse()
-    state_back = cv2.warpAffine(state, affine(back), (w, h), flags=cv2.INTER_LINEAR,
+    sim = rigid_motion(neutral_f, state_f)
+    state_back = cv2.warpAffine(state, affine(sim.inverse()), (w, h), flags=cv2.INTER_LINEAR,
                                 borderMode=cv2.BORDER_REPLICATE)
-    return cv2.calcOpticalFlowFarneback(_grey(neutral), _grey(state_back), None, **FARNEBACK)
+    return FlowMorph.learn(neutral, state_back, neutral_f,
+                           state_f.transformed(sim.inverse().apply), method=method)
 
 
-def carried_flow(flow: np.ndarray, model_f: FaceFeatures, target_f: FaceFeatures, lines,
-                 shape: tuple[int, int]) -> np.ndarray:
-    """The model's flow in the target's pixels: F_t(p) = A·F_m(S⁻¹ p), S the similarity model
-    face -> target face (A its linear part)."""
-    h, w = shape[:2]
-    sim = feature_similarity(model_f, target_f, lines)
-    inv = affine(sim.inverse())
-    gx, gy = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
-    mx = (inv[0, 0] * gx + inv[0, 1] * gy + inv[0, 2]).astype(np.float32)
-    my = (inv[1, 0] * gx + inv[1, 1] * gy + inv[1, 2]).astype(np.float32)
-    f = cv2.remap(flow, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_CONSTANT, borderValue=0)
-    return (f.reshape(-1, 2) @ sim.matrix.T.astype(np.float32)).reshape(h, w, 2)
+def carried_flow(morph, target_img: np.ndarray, target_f: FaceFeatures) -> np.ndarray:
+    """The model's forward flow moved, scaled and turned onto the target's face."""
+    return morph.flow_for(target_img, target_f)
 
 
 def combine(flows: list[np.ndarray]) -> np.ndarray:

@@ -163,7 +163,7 @@ def run_realism(imm_dir: str | Path, *, subjects: int | list[int] | None = None,
     for n in people_ids:
         people[n] = load_person(imm_dir, n, codes)
         steps.step(f"read person {n:02d}")
-    flows: dict[tuple[int, int], np.ndarray] = {}
+    flows: dict = {}  # (model, state) -> its FlowMorph
     rows = {s: {g: [] for g in (FLOOR, *generators)} for s in states}
     real_valid = {s: [] for s in states}
     real_asym = {s: [] for s in states}
@@ -195,9 +195,8 @@ def run_realism(imm_dir: str | Path, *, subjects: int | list[int] | None = None,
                     if (m, code) not in flows:
                         flows[(m, code)] = flow_transfer.model_flow(
                             mp.photos[1], mp.annotated[1], mp.photos[code], mp.annotated[code])
-                    carried.append(flow_transfer.carried_flow(flows[(m, code)], mp.annotated[1],
-                                                              tp.annotated[1], ANNOTATED_LINES,
-                                                              base.shape))
+                    carried.append(flow_transfer.carried_flow(flows[(m, code)], base,
+                                                              tp.annotated[1]))
                 img, moved, maps = flow_transfer.apply_flow(base, base_f,
                                                             flow_transfer.combine(carried))
                 out["morph"] = (moved, img, folded_fraction(*maps))
