@@ -1,0 +1,1 @@
+"""The live preview: frames of the story at the playhead, playing with sound, events to press."""

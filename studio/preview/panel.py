@@ -1,0 +1,242 @@
+"""The preview dock: the face at the playhead, transport, events, and the sound notice.
+
+Still frames (scrub, step, edits while paused) come from the PreviewSlicer; playing is the core
+Player's own threads, whose frames are marshalled to the GUI thread by a queued signal. Sound is
+the Player's (sounddevice, its clock drives the frames); without PortAudio or a device it plays
+on silently and the notice says why. Edits and events while playing show at the next frame,
+because the Player re-resolves the live document.
+"""
+from __future__ import annotations
+
+from PySide6.QtCore import QObject, Qt, Signal
+from PySide6.QtGui import QPixmap
+from PySide6.QtWidgets import (QCheckBox, QHBoxLayout, QLabel, QPushButton, QSizePolicy, QSlider,
+                               QVBoxLayout, QWidget)
+
+from core.authoring.layout import Block, Group
+from core.authoring.snapping import to_frame
+from studio.preview.slicer import PreviewSlicer
+from studio.qimage import rgb_to_qimage
+
+
+class _PlayerBridge(QObject):
+    """Player callbacks (its threads) -> signals delivered on the GUI thread."""
+    frame = Signal(int, float, object)
+    ended = Signal()
+
+
+class PreviewPanel(QWidget):
+    def __init__(self, session, parent=None):
+        super().__init__(parent)
+        self.session = session
+        self.player = session.player
+        self.slicer = PreviewSlicer(lambda: self.session.player, self)
+        self.slicer.ready.connect(self._show_still)
+        self.slicer.failed.connect(session.tell)
+        self.bridge = _PlayerBridge(self)
+        self.bridge.frame.connect(self._show_played, Qt.ConnectionType.QueuedConnection)
+        self.bridge.ended.connect(self._ended, Qt.ConnectionType.QueuedConnection)
+        self.player.on_frame(lambda f: self.bridge.frame.emit(f.index, f.t_ms, f.image))
+        self.player.on_end(self.bridge.ended.emit)
+        self.shown_t: float | None = None
+        self.shown_image = None
+        self.played_frames = 0
+
+        self.image = QLabel()
+        self.image.setAlignment(Qt.AlignmentFlag.AlignCenter)
+        self.image.setMinimumSize(200, 200)
+        self.image.setSizePolicy(QSizePolicy.Policy.Expanding, QSizePolicy.Policy.Expanding)
+        self.image.setStyleSheet("background: #20242a;")
+        self.play_button = QPushButton("▶ Play")
+        self.play_button.clicked.connect(self.toggle_play)
+        self.stop_button = QPushButton("■ Stop")
+        self.stop_button.clicked.connect(self.stop)
+        self.back_button = QPushButton("◀|")
+        self.back_button.setToolTip("one frame back")
+        self.back_button.clicked.connect(lambda: self.step(-1))
+        self.next_button = QPushButton("|▶")
+        self.next_button.setToolTip("one frame on")
+        self.next_button.clicked.connect(lambda: self.step(1))
+        self.loop_box = QCheckBox("Loop selection")
+        self.loop_box.setToolTip("loop the range shift-dragged on the ruler, else the selected block")
+        self.slider = QSlider(Qt.Orientation.Horizontal)
+        self.slider.valueChanged.connect(self._slid)
+        self.time_label = QLabel()
+        self.notice = QLabel()
+        self.notice.setWordWrap(True)
+        self.notice.setStyleSheet("color: #a65b00;")
+        self.events_row = QHBoxLayout()
+        self.event_buttons: dict[tuple[str, str], QPushButton] = {}
+        transport = QHBoxLayout()
+        for w in (self.play_button, self.stop_button, self.back_button, self.next_button,
+                  self.loop_box):
+            transport.addWidget(w)
+        transport.addStretch(1)
+        transport.addWidget(self.time_label)
+        layout = QVBoxLayout(self)
+        layout.addWidget(self.image, 1)
+        layout.addWidget(self.slider)
+        layout.addLayout(transport)
+        layout.addLayout(self.events_row)
+        layout.addWidget(self.notice)
+        note = self.player.sound_note
+        self.notice.setText(f"🔇 {note}. Playing on silently." if note else "")
+        self.notice.setVisible(bool(note))
+        session.changed.connect(self._story_changed)
+        session.events_changed.connect(self._story_changed)
+        session.time_changed.connect(self._time_changed)
+        self._story_changed()
+
+    # ---- state ---------------------------------------------------------------------------
+    @property
+    def playing(self) -> bool:
+        return self.player.state == "playing"
+
+    def _story_changed(self) -> None:
+        try:
+            duration = self.player.duration_ms
+        except Exception:  # noqa: BLE001
+            duration = 0.0
+        self.slider.blockSignals(True)
+        self.slider.setRange(0, int(duration))
+        self.slider.setValue(int(self.session.time_ms))
+        self.slider.blockSignals(False)
+        self._update_events()
+        self._label()
+        if not self.playing:
+            self.slicer.request(self.session.time_ms, self.session.doc.revision)
+
+    def _update_events(self) -> None:
+        choices = self.session.event_choices()
+        wanted = [(name, value) for name, values in choices.items() for value in values]
+        if wanted == list(self.event_buttons):
+            return
+        while self.events_row.count():
+            item = self.events_row.takeAt(0)
+            if item.widget():
+                item.widget().deleteLater()
+        self.event_buttons = {}
+        if wanted:
+            self.events_row.addWidget(QLabel("Events:"))
+        for name, value in wanted:
+            button = QPushButton(f"{name} = {value}")
+            button.setToolTip(f"set the event {name!r} to {value} now (an excl waiting on it "
+                              "takes that branch)")
+            button.clicked.connect(lambda _c=False, n=name, v=value: self.fire(n, v))
+            self.events_row.addWidget(button)
+            self.event_buttons[(name, value)] = button
+        if wanted:
+            reset = QPushButton("Reset events")
+            reset.clicked.connect(self.session.clear_events)
+            self.events_row.addWidget(reset)
+        self.events_row.addStretch(1)
+
+    def _label(self) -> None:
+        fps = self.session.fps
+        t = self.session.time_ms
+        try:
+            total = self.player.duration_ms / 1000.0
+        except Exception:  # noqa: BLE001
+            total = 0.0
+        pending = self.session.layout().pending
+        wait = f" — waits for {pending['event']}" if pending else ""
+        self.time_label.setText(f"{t / 1000:.2f} s · frame {int(round(t * fps / 1000))} / {total:.2f} s{wait}")
+
+    # ---- frames ----------------------------------------------------------------------------
+    def _show(self, t_ms: float, image) -> None:
+        self.shown_t, self.shown_image = t_ms, image
+        pix = QPixmap.fromImage(rgb_to_qimage(image))
+        size = self.image.size()
+        self.image.setPixmap(pix.scaled(size, Qt.AspectRatioMode.KeepAspectRatio,
+                                        Qt.TransformationMode.SmoothTransformation))
+
+    def _show_still(self, result) -> None:
+        if not self.playing:
+            self._show(result.t_ms, result.image)
+
+    def _show_played(self, index: int, t_ms: float, image) -> None:
+        if not self.playing:
+            return                 # a frame queued before a pause or stop
+        self.played_frames += 1
+        self._show(t_ms, image)
+        self.session.time_ms = t_ms
+        self.session.time_changed.emit(t_ms)
+        loop = self.loop_range()
+        if loop is not None and t_ms + 1000.0 / self.session.fps > loop[1]:
+            self.player.seek(loop[0])
+
+    def _time_changed(self, t_ms: float) -> None:
+        self.slider.blockSignals(True)
+        self.slider.setValue(int(t_ms))
+        self.slider.blockSignals(False)
+        self._label()
+        if not self.playing:
+            self.slicer.request(t_ms, self.session.doc.revision)
+
+    def _slid(self, value: int) -> None:
+        self.scrub(float(value))
+
+    # ---- transport ---------------------------------------------------------------------------
+    def loop_range(self) -> tuple[float, float] | None:
+        if not self.loop_box.isChecked():
+            return None
+        if self.session.loop_range:
+            return self.session.loop_range
+        sel = self.session.selection
+        if isinstance(sel, (Block, Group)) and sel.end_ms > sel.start_ms:
+            return sel.start_ms, sel.end_ms
+        return 0.0, self.player.duration_ms
+
+    def scrub(self, t_ms: float) -> None:
+        if self.playing:
+            self.player.seek(t_ms)
+        self.session.set_time(t_ms)
+
+    def step(self, frames: int) -> None:
+        fps = self.session.fps
+        t = to_frame(self.session.time_ms, fps) + frames * 1000.0 / fps
+        self.pause()
+        self.session.set_time(max(0.0, min(t, self.player.duration_ms)))
+
+    def toggle_play(self) -> None:
+        if self.playing:
+            self.pause()
+        else:
+            self.play()
+
+    def play(self) -> None:
+        loop = self.loop_range()
+        t = self.session.time_ms
+        if loop is not None and not loop[0] <= t < loop[1]:
+            t = loop[0]
+        if self.session.layout().pending is None and t >= self.player.duration_ms - 1:
+            t = 0.0
+        self.player.seek(t)
+        self.player.play()
+        self.play_button.setText("❚❚ Pause")
+
+    def pause(self) -> None:
+        if self.playing:
+            self.player.pause()
+        self.play_button.setText("▶ Play")
+        self.slicer.request(self.session.time_ms, self.session.doc.revision)
+
+    def stop(self) -> None:
+        self.player.stop()
+        self.play_button.setText("▶ Play")
+        self.session.set_time(0.0)
+
+    def _ended(self) -> None:
+        if self.loop_range() is not None:
+            self.player.seek(self.loop_range()[0])
+            self.player.play()
+            return
+        self.play_button.setText("▶ Play")
+        self.session.set_time(self.player.duration_ms)
+
+    def fire(self, name: str, value: str) -> None:
+        self.session.set_event(name, value)
+
+    def shutdown(self) -> None:
+        self.player.stop()
+        self.slicer.shutdown()

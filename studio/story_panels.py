@@ -1,0 +1,130 @@
+"""Story authoring in the main window: the timeline, properties, XML and preview docks, the Story
+menu and the export dialog, all sharing one StorySession.
+
+    install_story_panels(window)     # called once from MainWindow.__init__
+
+The window's undo stack gets every edit (window.push); its shutdown also stops the preview.
+"""
+from __future__ import annotations
+
+from pathlib import Path
+
+from PySide6.QtCore import Qt
+from PySide6.QtGui import QKeySequence
+from PySide6.QtWidgets import QFileDialog
+
+from core.errors import ShowFaceError
+from core.fml import parse
+from core.paths import ASSETS
+from studio.export.dialog import ExportDialog
+from studio.preview.panel import PreviewPanel
+from studio.timeline.panel import TimelinePanel
+from studio.timeline.properties import PropertiesPanel
+from studio.timeline.session import EMPTY_STORY, StorySession
+from studio.xmlview.xml_view import XmlView
+
+DEMO_STORY = ASSETS / "stories" / "demo.fml"
+
+
+class StoryPanels:
+    def __init__(self, window):
+        self.window = window
+        self.session = StorySession(window)
+        self.session.message.connect(lambda text: None)
+        self.timeline = TimelinePanel(self.session)
+        self.properties = PropertiesPanel(self.session)
+        self.xml = XmlView(self.session)
+        self.preview = PreviewPanel(self.session)
+        right = Qt.DockWidgetArea.RightDockWidgetArea
+        self.timeline_dock = window.add_dock(self.timeline, "Timeline", Qt.DockWidgetArea.BottomDockWidgetArea)
+        self.preview_dock = window.add_dock(self.preview, "Preview", right)
+        self.properties_dock = window.add_dock(self.properties, "Properties", right)
+        self.xml_dock = window.add_dock(self.xml, "FML source", right)
+        window.tabifyDockWidget(self.properties_dock, self.xml_dock)
+        self.properties_dock.raise_()
+        self.export_dialog: ExportDialog | None = None
+        self._menu()
+        window.project_changed.connect(self.project_changed)
+        self.project_changed(window.project)
+
+    def _menu(self) -> None:
+        menu = self.window.menuBar().addMenu("&Story")
+        menu.addAction("&New story", self.new_story)
+        menu.addAction("&Open story…", self.ask_open)
+        menu.addAction("&Save story", self.save_story, QKeySequence("Ctrl+Shift+S"))
+        menu.addAction("Save story &as…", self.ask_save_as)
+        menu.addSeparator()
+        menu.addAction("&Export…", self.show_export, QKeySequence("Ctrl+E"))
+        menu.addSeparator()
+        menu.addAction("&Play / pause", self.preview.toggle_play, QKeySequence("Ctrl+Space"))
+        self.menu = menu
+
+    # ---- stories ---------------------------------------------------------------------------
+    def project_changed(self, project) -> None:
+        """Open the project's first story, else the bundled demo story (unsaved)."""
+        for rel in getattr(project, "stories", []):
+            path = project.folder / rel if project.folder else Path(rel)
+            if path.is_file():
+                self.open_story(path)
+                return
+        try:
+            doc = parse(DEMO_STORY.read_bytes(), source=DEMO_STORY)
+        except (ShowFaceError, OSError):
+            doc = parse(EMPTY_STORY)
+        self.session.set_document(doc, None)
+
+    def new_story(self) -> None:
+        self.session.set_document(parse(EMPTY_STORY), None)
+
+    def open_story(self, path) -> bool:
+        try:
+            self.session.open(path)
+        except ShowFaceError as exc:
+            self.window.show_error(exc, "Cannot open the story")
+            return False
+        self.window.status(f"story {path}")
+        return True
+
+    def ask_open(self) -> None:
+        path, _ = QFileDialog.getOpenFileName(self.window, "Open a story", "", "FML stories (*.fml)")
+        if path:
+            self.open_story(path)
+
+    def save_story(self) -> None:
+        if self.session.path is None:
+            self.ask_save_as()
+            return
+        try:
+            self.window.status(f"saved {self.session.save()}")
+        except (ShowFaceError, OSError) as exc:
+            self.window.show_error(exc, "Cannot save the story")
+
+    def ask_save_as(self) -> None:
+        path, _ = QFileDialog.getSaveFileName(self.window, "Save the story", "", "FML stories (*.fml)")
+        if path:
+            try:
+                self.window.status(f"saved {self.session.save(path)}")
+            except (ShowFaceError, OSError) as exc:
+                self.window.show_error(exc, "Cannot save the story")
+
+    def show_export(self) -> ExportDialog:
+        if self.export_dialog is None:
+            self.export_dialog = ExportDialog(self.session, self.window.runner, self.window)
+        self.export_dialog.show()
+        return self.export_dialog
+
+    def shutdown(self) -> None:
+        self.preview.shutdown()
+        self.session.shutdown()
+
+
+def install_story_panels(window) -> StoryPanels:
+    panels = StoryPanels(window)
+    window.story = panels
+    window_shutdown = window.shutdown
+
+    def shutdown() -> None:          # stop the preview's threads with the window's own
+        panels.shutdown()
+        window_shutdown()
+    window.shutdown = shutdown
+    return panels

@@ -1,0 +1,136 @@
+"""The properties of the selected block or group, as validated fields.
+
+A field is checked when the user leaves it (core.fml.edits.check_attribute through the
+command's constructor, then the session's trial resolve); a bad value turns the field red with
+the reason beside it and changes nothing. A good one is one undoable command.
+"""
+from __future__ import annotations
+
+from PySide6.QtCore import QTimer
+from PySide6.QtWidgets import QComboBox, QFormLayout, QLabel, QLineEdit, QVBoxLayout, QWidget
+
+from core.authoring.layout import Block, Group
+from core.errors import ShowFaceError
+from core.fml import model as m
+from core.fml import values as v
+from core.fml.edits import SetAttribute, SetTalkText
+
+CHOICES = {("expr", "type"): list(v.EXPRESSIONS), ("hdmv", "type"): list(v.HEAD_AXES)}
+BAD = "QLineEdit, QComboBox { background: #ffd6d6; }"
+
+
+class PropertiesPanel(QWidget):
+    def __init__(self, session, parent=None):
+        super().__init__(parent)
+        self.session = session
+        self.node = None
+        self.title = QLabel("Select a block on the timeline")
+        self.title.setWordWrap(True)
+        self.form_host = QWidget()
+        self.form = QFormLayout(self.form_host)
+        self.error = QLabel()
+        self.error.setWordWrap(True)
+        self.error.setStyleSheet("color: #b71c1c;")
+        self.fields: dict[str, QLineEdit | QComboBox] = {}
+        layout = QVBoxLayout(self)
+        layout.addWidget(self.title)
+        layout.addWidget(self.form_host)
+        layout.addWidget(self.error)
+        layout.addStretch(1)
+        session.selection_changed.connect(self.show_item)
+        # refilled later: the change may come from a field's own editingFinished handler
+        self._timer = QTimer(self)
+        self._timer.setSingleShot(True)
+        self._timer.setInterval(0)
+        self._timer.timeout.connect(self._refresh)
+        session.changed.connect(self._timer.start)
+
+    def _refresh(self) -> None:
+        if self.node is not None and any(n is self.node for n in self.session.doc.walk()):
+            self._fill()
+        elif self.node is not None:
+            self.show_item(None)
+
+    def show_item(self, item) -> None:
+        self.node = None
+        if isinstance(item, Block):
+            self.node = item.node
+            where = "" if item.editable else " (from a template: these are the behaviour's)"
+            self.title.setText(f"<b>{item.kind}</b> {item.start_ms / 1000:.2f}–{item.end_ms / 1000:.2f} s{where}")
+        elif isinstance(item, Group):
+            self.node = item.node
+            self.title.setText(f"<b>{item.kind}</b> {item.start_ms / 1000:.2f}–{item.end_ms / 1000:.2f} s")
+        else:
+            self.title.setText("Select a block on the timeline")
+        self.error.clear()
+        self._fill()
+
+    def _fill(self) -> None:
+        while self.form.rowCount():
+            self.form.removeRow(0)
+        self.fields = {}
+        node = self.node
+        if node is None:
+            return
+        if isinstance(node, m.Talk):
+            self._add("text", node.text)
+        names = list(node.ATTRS)
+        if isinstance(node, m.Behaviour):
+            names += sorted(node.params)
+        for name in names:
+            value = node.params.get(name) if isinstance(node, m.Behaviour) and name in node.params \
+                else getattr(node, name, None)
+            self._add(name, value or "")
+
+    def _add(self, name: str, value: str) -> None:
+        choices = CHOICES.get((self.node.TAG, name))
+        if choices:
+            field = QComboBox()
+            field.setEditable(True)
+            field.addItems(choices)
+            field.setCurrentText(value)
+            field.lineEdit().editingFinished.connect(lambda n=name: self.commit(n))
+            field.activated.connect(lambda _i, n=name: self.commit(n))
+        else:
+            field = QLineEdit(value)
+            field.editingFinished.connect(lambda n=name: self.commit(n))
+        field.setObjectName(name)
+        self.fields[name] = field
+        self.form.addRow(name, field)
+
+    def value(self, name: str) -> str:
+        field = self.fields[name]
+        return field.currentText() if isinstance(field, QComboBox) else field.text()
+
+    def set_value(self, name: str, text: str) -> bool:
+        """Type `text` into a field and leave it (tests, scripts); True when it was applied."""
+        field = self.fields[name]
+        if isinstance(field, QComboBox):
+            field.setCurrentText(text)
+        else:
+            field.setText(text)
+        return self.commit(name)
+
+    def commit(self, name: str) -> bool:
+        node, text = self.node, self.value(name).strip()
+        if node is None:
+            return False
+        current = node.text if name == "text" else (
+            node.params.get(name) if isinstance(node, m.Behaviour) and name not in node.ATTRS
+            else getattr(node, name, None))
+        if text == (current or ""):
+            self.fields[name].setStyleSheet("")
+            return False
+        try:
+            if name == "text":
+                command = SetTalkText(self.session.doc, node, text)
+            else:
+                command = SetAttribute(self.session.doc, node, name, text or None)
+            self.session.check(command)
+        except ShowFaceError as exc:
+            self.fields[name].setStyleSheet(BAD)
+            self.error.setText(str(exc))
+            return False
+        self.fields[name].setStyleSheet("")
+        self.error.clear()
+        return self.session.push(command)

@@ -1,0 +1,351 @@
+"""The timeline scene: draws core.authoring's layout and turns user actions into commands.
+
+Rebuilt from the layout after every change, but later (a zero-length timer, coalesced): a
+change often comes from inside an item's own mouse handler, which must not be deleted under it.
+`flush()` rebuilds at once (tests, screenshots).
+"""
+from __future__ import annotations
+
+import math
+
+from PySide6.QtCore import QRectF, Qt, QTimer, Signal
+from PySide6.QtGui import QBrush, QColor, QFont, QPainter, QPen
+from PySide6.QtWidgets import QGraphicsLineItem, QGraphicsRectItem, QGraphicsScene, QGraphicsSimpleTextItem
+
+from core.authoring import block_edits as be
+from core.authoring.layout import MAIN, Block, Group
+from core.authoring.palette import add_block, new_behaviour, new_move
+from core.authoring.snapping import snap, snap_span
+from core.errors import ShowFaceError
+from studio.timeline.geometry import HEADER_W, RULER_H, VISEME_H, GROUP_ROW, Geometry
+from studio.timeline.items import BlockItem, GroupItem, _passive
+from studio.timeline.waveform import waveform_path
+
+SNAP_PX = 8.0
+LANE_STATE_COLOR = {"taken": "#2e7d32", "waiting": "#c77700", "not taken": "#777777"}
+
+
+class TimelineScene(QGraphicsScene):
+    tool_used = Signal()
+
+    def __init__(self, session, parent=None):
+        super().__init__(parent)
+        self.session = session
+        self.geometry = Geometry()
+        self.snapping = True
+        self.tool: tuple[str, str] | None = None     # ("move", kind) or ("behaviour", name)
+        self.block_items: dict[str, BlockItem] = {}
+        self.group_items: list[GroupItem] = []
+        self.layout = None
+        self._dirty = True
+        self._ruler_drag: float | None = None
+        self._timer = QTimer(self)
+        self._timer.setSingleShot(True)
+        self._timer.setInterval(0)
+        self._timer.timeout.connect(self.flush)
+        session.changed.connect(self.schedule)
+        session.events_changed.connect(self.schedule)
+        session.selection_changed.connect(lambda _s: self._show_selection())
+        session.time_changed.connect(self._move_playhead)
+        self.playhead = None
+        self.loop_item = None
+        self.flush()
+
+    # ---- building ------------------------------------------------------------------------
+    def schedule(self) -> None:
+        self._dirty = True
+        self._timer.start()
+
+    def flush(self) -> None:
+        if not self._dirty:
+            return
+        self._dirty = False
+        try:
+            lay = self.session.layout()
+        except ShowFaceError as exc:
+            self.session.tell(str(exc))
+            return
+        self.layout = lay
+        g = self.geometry
+        g.arrange(lay)
+        self.clear()
+        self.block_items, self.group_items = {}, []
+        width = g.x(max(lay.duration_ms, 1000.0) + 2000.0)
+        self.setSceneRect(QRectF(0, 0, width, g.height))
+        self._draw_headers(width)
+        for group in lay.groups:
+            self._add_group(group)
+        track = self._speech_track()
+        for block in lay.blocks:
+            self._add_block(block, track)
+        self.playhead = QGraphicsLineItem(0, 0, 0, g.height)
+        self.playhead.setPen(QPen(QColor("#e53935"), 1.5))
+        self.playhead.setZValue(10)
+        _passive(self.playhead)
+        self.addItem(self.playhead)
+        self.loop_item = _passive(QGraphicsRectItem())
+        self.loop_item.setBrush(QBrush(QColor(66, 133, 244, 45)))
+        self.loop_item.setPen(QPen(Qt.PenStyle.NoPen))
+        self.loop_item.setZValue(0)
+        self.addItem(self.loop_item)
+        self._move_playhead(self.session.time_ms)
+        self._show_loop()
+        self._refresh_selection()
+
+    def _speech_track(self):
+        try:
+            return self.session.player.program.track
+        except Exception:  # noqa: BLE001 - no sound track yet: blocks without a waveform
+            return None
+
+    def _draw_headers(self, width: float) -> None:
+        g, lay = self.geometry, self.layout
+        for k, section in enumerate(lay.sections):
+            x0, x1 = g.x(section.start_ms), g.x(section.end_ms)
+            shade = _passive(QGraphicsRectItem(x0, RULER_H, max(1.0, x1 - x0), g.height - RULER_H))
+            shade.setBrush(QBrush(QColor(0, 0, 0, 14 if k % 2 else 0)))
+            shade.setPen(QPen(QColor("#b0b0b0"), 1, Qt.PenStyle.DashLine))
+            shade.setZValue(-2)
+            self.addItem(shade)
+        for row in g.rows:
+            band = _passive(QGraphicsRectItem(0, row.top, width, row.height))
+            band.setBrush(QBrush(QColor("#f4f6f8" if row.lane == MAIN else "#fbf4ea")))
+            band.setPen(QPen(QColor("#d0d4d8"), 1))
+            band.setZValue(-3)
+            self.addItem(band)
+            title = row.title
+            color = "#333333"
+            if row.lane != MAIN:
+                lane = lay.lane(row.lane)
+                title = f"{row.title}  ({lane.state})"
+                color = LANE_STATE_COLOR.get(lane.state, color)
+            text = _passive(QGraphicsSimpleTextItem(title))
+            text.setFont(QFont("Sans", 9, QFont.Weight.Bold if row.lane != MAIN else QFont.Weight.Normal))
+            text.setBrush(QBrush(QColor(color)))
+            text.setPos(6, row.top + 4)
+            text.setZValue(5)
+            self.addItem(text)
+        if lay.pending:
+            x = g.x(lay.pending["at_ms"])
+            mark = _passive(QGraphicsSimpleTextItem(f"⏸ waits for {lay.pending['event']}"))
+            mark.setBrush(QBrush(QColor("#c77700")))
+            mark.setFont(QFont("Sans", 8, QFont.Weight.Bold))
+            mark.setPos(x + 3, RULER_H - 14)
+            self.addItem(mark)
+
+    def _add_group(self, group: Group) -> None:
+        g = self.geometry
+        x0, x1 = g.x(group.start_ms), g.x(group.end_ms)
+        if group.lane == MAIN:
+            top, h = g.group_top + group.depth * GROUP_ROW, GROUP_ROW - 2
+        else:
+            row = next(r for r in g.rows if r.lane == group.lane)
+            top, h = row.top + 0.5, 5.0
+        item = GroupItem(self, group, QRectF(x0, top, max(4.0, x1 - x0), h))
+        if group.lane != MAIN:
+            item.label.setVisible(False)
+        self.addItem(item)
+        self.group_items.append(item)
+
+    def _add_block(self, block: Block, track) -> None:
+        g = self.geometry
+        top, h = g.block_rect(block.lane, block.track)
+        x0 = g.x(block.start_ms)
+        w = max(3.0, g.x(block.end_ms) - x0)
+        item = BlockItem(self, block, QRectF(x0, top, w, h))
+        self.addItem(item)
+        self.block_items[block.id] = item
+        if block.kind == "talk" and block.lane == MAIN and track is not None:
+            self._draw_speech(item, block, track, x0, top, w, h)
+
+    def _draw_speech(self, item, block, track, x0, top, w, h) -> None:
+        path = waveform_path(track.audio, track.sample_rate, block.start_ms, block.end_ms, x0, w,
+                             top + h / 2 + 5, h / 2 - 7)
+        wave = _passive(self.addPath(path, QPen(QColor(255, 255, 255, 170), 1)))
+        wave.setParentItem(item)
+        placed = next((t for t in track.talks if abs(t.start_ms - block.start_ms) < 1.0), None)
+        if placed is None:
+            return
+        y = top + h + 2
+        for k, span in enumerate(placed.visemes):
+            a, b = self.geometry.x(span.start_ms), self.geometry.x(span.end_ms)
+            if b - a < 1 or span.viseme == "NULL":
+                continue
+            seg = _passive(QGraphicsRectItem(a, y, b - a, VISEME_H - 2, item))
+            seg.setBrush(QBrush(QColor("#90a4ae" if k % 2 else "#b0bec5")))
+            seg.setPen(QPen(Qt.PenStyle.NoPen))
+            if b - a > 9:
+                txt = _passive(QGraphicsSimpleTextItem(span.viseme, seg))
+                txt.setFont(QFont("Sans", 7))
+                txt.setPos(a + 1, y)
+
+    # ---- selection, playhead, loop ------------------------------------------------------------
+    def select(self, item) -> None:
+        self.session.select(item)
+
+    def _refresh_selection(self) -> None:
+        sel = self.session.selection
+        if isinstance(sel, Block) and self.layout is not None:
+            fresh = self.layout.block(sel.id)
+            if fresh is not None and fresh != sel:
+                self.session.selection = fresh
+        elif isinstance(sel, Group) and self.layout is not None:
+            fresh = next((gr for gr in self.layout.groups if gr.path == sel.path), None)
+            self.session.selection = fresh
+        self._show_selection()
+
+    def _show_selection(self) -> None:
+        sel = self.session.selection
+        for bid, item in self.block_items.items():
+            item.set_selected_look(isinstance(sel, Block) and bid == sel.id)
+        for item in self.group_items:
+            item.set_selected_look(isinstance(sel, Group) and item.group.path == sel.path)
+
+    def _move_playhead(self, t_ms: float) -> None:
+        if self.playhead is not None:
+            x = self.geometry.x(t_ms)
+            self.playhead.setLine(x, 0, x, self.geometry.height)
+
+    def show_drag_time(self, t_ms: float) -> None:
+        self._move_playhead(t_ms)
+
+    def _show_loop(self) -> None:
+        loop = self.session.loop_range
+        if self.loop_item is None:
+            return
+        if loop is None:
+            self.loop_item.setVisible(False)
+            return
+        g = self.geometry
+        self.loop_item.setRect(QRectF(g.x(loop[0]), 0, g.x(loop[1]) - g.x(loop[0]), g.height))
+        self.loop_item.setVisible(True)
+
+    # ---- drag arithmetic (core.authoring) ------------------------------------------------------
+    def _snap(self, t: float, exclude: str | None, snapping: bool) -> float:
+        if not (snapping and self.snapping):
+            return max(0.0, t)
+        edges = self.layout.edges(exclude) + [self.session.time_ms]
+        return snap(t, self.layout.fps, sorted(edges), SNAP_PX / self.geometry.px_per_ms)
+
+    def drag_times(self, block: Block, mode: str, dx: float, snapping: bool = True):
+        dt = dx / self.geometry.px_per_ms
+        if mode == "move":
+            if snapping and self.snapping:
+                return snap_span(block.start_ms + dt, block.end_ms + dt, self.layout.fps,
+                                 self.layout.edges(block.id), SNAP_PX / self.geometry.px_per_ms)
+            start = max(0.0, block.start_ms + dt)
+            return start, start + block.end_ms - block.start_ms
+        if mode == "start":
+            return min(self._snap(block.start_ms + dt, block.id, snapping), block.end_ms - 1), block.end_ms
+        return block.start_ms, max(self._snap(block.end_ms + dt, block.id, snapping), block.start_ms + 1)
+
+    def commit_drag(self, block: Block, mode: str, start: float, end: float) -> None:
+        doc = self.session.doc
+        try:
+            if mode == "move":
+                command = be.move_block(doc, block, start)
+            else:
+                command = be.resize_block(doc, block, mode, start if mode == "start" else end)
+        except ShowFaceError as exc:
+            self.session.tell(str(exc))
+            command = None
+        if not self.session.push(command):
+            self.schedule()      # put the block back where the document says
+
+    def commit_group_move(self, group: Group, dx: float) -> None:
+        start = self._snap(group.start_ms + dx / self.geometry.px_per_ms, None, True)
+        if not self.session.push(be.move_node(self.session.doc, group.node, group.start_ms, start)):
+            self.schedule()
+
+    # ---- clicks on empty space: time, loop range, palette tool ------------------------------------
+    def mousePressEvent(self, event) -> None:
+        pos = event.scenePos()
+        if pos.y() > RULER_H:
+            event.ignore()
+            super().mousePressEvent(event)      # a block or group takes it
+            if event.isAccepted():
+                return
+        if event.button() != Qt.MouseButton.LeftButton or pos.x() < HEADER_W:
+            return
+        t = self.geometry.t(pos.x())
+        if pos.y() < RULER_H:
+            if event.modifiers() & Qt.KeyboardModifier.ShiftModifier:
+                self._ruler_drag = t
+            else:
+                self.session.set_time(self._snap(t, None, True))
+            event.accept()
+            return
+        row = self.geometry.row_at(pos.y())
+        if self.tool is not None and row is not None:
+            self.place(self.tool, t, row.lane)
+            event.accept()
+            return
+        self.session.select(None)
+        self.session.set_time(self._snap(t, None, True))
+
+    def mouseMoveEvent(self, event) -> None:
+        if self._ruler_drag is not None:
+            t = self.geometry.t(event.scenePos().x())
+            a, b = sorted((self._ruler_drag, t))
+            self.session.loop_range = (a, b) if b - a > 1 else None
+            self._show_loop()
+            return
+        super().mouseMoveEvent(event)
+
+    def mouseReleaseEvent(self, event) -> None:
+        if self._ruler_drag is not None:
+            self._ruler_drag = None
+            self.session.loop_range and self.session.tell(
+                "loop: %.2f s – %.2f s" % tuple(x / 1000 for x in self.session.loop_range))
+            return
+        super().mouseReleaseEvent(event)
+
+    def place(self, tool: tuple[str, str], t_ms: float, lane: str = MAIN) -> bool:
+        """Add the palette's block at t on `lane` (snapped); True when it was added."""
+        self.flush()
+        doc = self.session.doc
+        try:
+            node = new_move(tool[1]) if tool[0] == "move" else new_behaviour(doc, tool[1])
+            command = add_block(doc, self.layout, node, self._snap(t_ms, None, True), lane)
+        except ShowFaceError as exc:
+            self.session.tell(str(exc))
+            return False
+        self.tool = None
+        self.tool_used.emit()
+        return self.session.push(command)
+
+    # ---- the ruler -----------------------------------------------------------------------
+    def drawForeground(self, painter: QPainter, rect: QRectF) -> None:
+        g = self.geometry
+        painter.fillRect(QRectF(rect.left(), 0, rect.width(), RULER_H - 16), QColor("#e8ebef"))
+        painter.fillRect(QRectF(rect.left(), RULER_H - 16, rect.width(), 16), QColor("#dde1e6"))
+        painter.setPen(QPen(QColor("#555")))
+        painter.setFont(QFont("Sans", 7))
+        fps = self.layout.fps if self.layout else 25.0
+        px_frame = g.px_per_ms * 1000.0 / fps
+        t0, t1 = g.t(max(rect.left(), HEADER_W)), g.t(rect.right())
+        if px_frame >= 5:
+            step = 1000.0 / fps
+        else:
+            step = 100.0 if g.px_per_ms * 100 >= 6 else 500.0
+        k = math.floor(t0 / step)
+        while k * step <= t1:
+            t = k * step
+            x = g.x(t)
+            whole = abs(t / 1000.0 - round(t / 1000.0)) < 1e-6
+            painter.drawLine(int(x), RULER_H - (12 if whole else 5), int(x), RULER_H)
+            if whole:
+                frame = int(round(t * fps / 1000.0))
+                painter.drawText(int(x) + 2, RULER_H - 4, f"{t / 1000:.0f}s · f{frame}")
+            k += 1
+        painter.setFont(QFont("Sans", 8, QFont.Weight.Bold))
+        for section in (self.layout.sections if self.layout else []):
+            x0, x1 = g.x(section.start_ms), g.x(section.end_ms)
+            painter.setPen(QPen(QColor("#9aa3ad")))
+            painter.drawLine(int(x0), 0, int(x0), RULER_H - 16)
+            painter.setPen(QPen(QColor("#333")))
+            painter.drawText(int(x0) + 4, 12, f"Act {section.act + 1}")
+        painter.setFont(QFont("Sans", 7))
+        painter.fillRect(QRectF(rect.left(), 0, max(0.0, HEADER_W - rect.left()), RULER_H),
+                         QColor("#cfd5dc"))
+        painter.drawText(6, RULER_H - 4, f"{fps:g} fps")

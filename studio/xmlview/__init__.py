@@ -1,0 +1,1 @@
+"""The FML source view, kept in step with the timeline both ways."""

@@ -1,0 +1,143 @@
+"""The timeline FML editor driven like a user: palette, clicks and drags on the view, keys; the
+XML it makes parses to the same model; undo through the main window's stack."""
+from __future__ import annotations
+
+import pytest
+from PySide6.QtCore import Qt
+
+from core.authoring.layout import MAIN
+from core.fml import dumps, parse, resolve
+from core.fml import model as m
+from studio.story_panels import install_story_panels
+from tests.studio.gui_driving import click, drag
+
+
+@pytest.fixture
+def panels(window):
+    panels = install_story_panels(window)
+    window.resizeDocks([panels.timeline_dock], [420], Qt.Orientation.Vertical)
+    panels.timeline.view.setMinimumWidth(900)
+    return panels
+
+
+def row_y(scene, key):
+    row = next(r for r in scene.geometry.rows if r.key == key)
+    return row.top + row.height / 2
+
+
+def place(qtbot, panels, kind, t_ms, row):
+    tl = panels.timeline
+    qtbot.mouseClick(tl.buttons[kind], Qt.MouseButton.LeftButton)
+    assert tl.scene.tool == ("move", kind)
+    tl.scene.flush()
+    click(tl.view, tl.scene.geometry.x(t_ms), row_y(tl.scene, row))
+    tl.scene.flush()
+    assert tl.scene.tool is None
+
+
+def test_build_a_story_by_actions_only(qtbot, panels, window):
+    panels.new_story()
+    tl, doc = panels.timeline, panels.session.doc
+    place(qtbot, panels, "talk", 0, "speech")
+    place(qtbot, panels, "expr", 1200, "expression")
+    place(qtbot, panels, "hdmv", 2000, "head")
+    lay = panels.session.layout()
+    assert sorted(b.kind for b in lay.blocks) == ["expr", "hdmv", "talk"]
+    expr = next(b for b in lay.blocks if b.kind == "expr")
+    assert int(expr.node.begin) % 40 == 0        # snapped to the 25 fps frame grid
+    # drag the expression 300 ms later, stretch the talk by its end edge
+    g = tl.scene.geometry
+    p = tl.block_point(expr.id)
+    drag(tl.view, (p.x(), p.y()), (p.x() + 300 * g.px_per_ms, p.y()))
+    tl.scene.flush()
+    moved = next(b for b in panels.session.layout().blocks if b.kind == "expr")
+    assert moved.start_ms == pytest.approx(expr.start_ms + 300, abs=41)
+    talk = next(b for b in panels.session.layout().blocks if b.kind == "talk")
+    p = tl.block_point(talk.id, "end")
+    drag(tl.view, (p.x(), p.y()), (p.x() + 600 * g.px_per_ms, p.y()))
+    tl.scene.flush()
+    stretched = next(b for b in panels.session.layout().blocks if b.kind == "talk")
+    assert stretched.node.duration is not None
+    assert stretched.end_ms - stretched.start_ms == pytest.approx(float(stretched.node.duration))
+    assert stretched.end_ms == pytest.approx(talk.end_ms + 600, abs=60)
+    # the XML view shows the same story, and it parses to the same model
+    text = panels.xml.editor.toPlainText()
+    again = parse(text)
+    assert again == doc
+    assert resolve(again).to_json() == resolve(doc).to_json()
+    # every action was one undo step
+    assert window.undo_stack.count() == 5
+    while window.undo_stack.canUndo():
+        window.undo_stack.undo()
+    assert doc.story.children == []
+    assert parse(panels.xml.editor.toPlainText()) == doc
+
+
+def test_select_split_delete_and_keys(qtbot, panels):
+    tl, session = panels.timeline, panels.session
+    tl.scene.flush()
+    talk = next(b for b in session.layout().blocks if "ShowFace" in b.label)
+    p = tl.block_point(talk.id)
+    click(tl.view, p.x(), p.y())
+    assert session.selection.id == talk.id
+    assert panels.properties.value("text") == talk.label
+    session.set_time((talk.start_ms + talk.end_ms) / 2)
+    tl.actions_["split"].trigger()
+    tl.scene.flush()
+    talks = [b.label for b in session.layout().blocks if b.kind == "talk" and b.lane == MAIN]
+    assert talk.label not in talks and any(t and t in talk.label for t in talks)
+    expr = next(b for b in session.layout().blocks if "surprise" in b.label)
+    p = tl.block_point(expr.id)
+    click(tl.view, p.x(), p.y())
+    tl.actions_["delete"].trigger()
+    tl.scene.flush()
+    assert not [b for b in session.layout().blocks if "surprise" in b.label]
+    assert "surprise" not in panels.xml.editor.toPlainText()
+    # a block from a template cannot be deleted on its own: a message, nothing changes
+    before = dumps(session.doc)
+    hello = next(b for b in session.layout().blocks if b.label.startswith("Hello"))
+    session.select(hello)
+    tl.actions_["delete"].trigger()
+    assert dumps(session.doc) == before
+
+
+def test_lanes_repeats_and_groups_on_the_scene(qtbot, panels):
+    tl, session = panels.timeline, panels.session
+    tl.scene.flush()
+    lane_rows = [r for r in tl.scene.geometry.rows if r.lane != MAIN]
+    assert [r.title for r in lane_rows] == ["mood = 0", "mood = 1"]
+    for row in lane_rows:
+        items = [i for i in tl.scene.block_items.values() if i.block.lane == row.lane]
+        assert items and all(row.top <= i.rect().top() < row.top + row.height for i in items)
+    # the repeated seq: its repeat is edited in the properties panel and the rounds follow
+    group = next(gi for gi in tl.scene.group_items if "×2" in gi.group.label)
+    r = group.rect()
+    click(tl.view, r.center().x(), r.center().y())
+    assert session.selection.path == group.group.path
+    assert panels.properties.set_value("repeat", "3")
+    tl.scene.flush()
+    pitches = [b for b in session.layout().blocks if "pitch" in b.label]
+    assert [b.iteration for b in pitches] == [0, 1, 2]
+    assert not panels.properties.set_value("repeat", "-x-")      # not declared: refused
+    assert panels.properties.error.text()
+    # a group dragged later moves its whole content
+    seq = next(g for g in session.layout().groups if g.path.endswith("/par/seq"))
+    item = next(gi for gi in tl.scene.group_items if gi.group.path == seq.path)
+    c = item.rect().center()
+    drag(tl.view, (c.x(), c.y()), (c.x() + 200 * tl.scene.geometry.px_per_ms, c.y()))
+    tl.scene.flush()
+    after = next(g for g in session.layout().groups if g.path == seq.path)
+    assert after.start_ms == pytest.approx(seq.start_ms + 200, abs=41)
+    assert isinstance(after.node, m.Seq) and after.node.begin is not None
+
+
+def test_zoom_and_ruler_scrub(qtbot, panels):
+    tl, session = panels.timeline, panels.session
+    tl.scene.flush()
+    before = tl.scene.geometry.px_per_ms
+    tl.actions_["zoom_in"].trigger()
+    assert tl.scene.geometry.px_per_ms == pytest.approx(before * 1.25)
+    click(tl.view, tl.scene.geometry.x(1000), 20)
+    assert session.time_ms == pytest.approx(1000, abs=40)
+    x = tl.scene.playhead.line().x1()
+    assert x == pytest.approx(tl.scene.geometry.x(session.time_ms))
