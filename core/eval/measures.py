@@ -25,6 +25,9 @@ def _pairs(pred: FaceFeatures, truth: FaceFeatures, lines) -> dict[str, tuple[np
             for n in names}
 
 
+OUTLINES = ("Head", "Hair", "LeftEar", "RightEar")
+
+
 def point_to_polyline(points: np.ndarray, line: np.ndarray) -> np.ndarray:
     """Distance from each point to the nearest point of the polyline (its segments)."""
     p = np.asarray(points, dtype=np.float64)[:, None, :]
@@ -55,9 +58,11 @@ def feature_distances(pred: FaceFeatures, truth: FaceFeatures, lines=None, *,
     """Per-line distance (eq. 6.2's d) after aligning pred onto truth; lines default to all
     lines both have, align_lines to the same. mode "points": mean distance between
     corresponding points (eq. 4.8-4.9 correspondence); "curve": `curve_distance`, which does not
-    count a point sliding along its line (a jaw contour in a head turn, a re-marked lip)."""
-    if mode not in ("points", "curve"):
-        raise ShowFaceError(f"unknown distance mode {mode!r}; use points or curve")
+    count a point sliding along its line (a re-marked lip); "outline": curves for the outlines
+    (Head, Hair, ears: silhouettes whose points are not points of the skin, so they slide when
+    the head turns) and points for the inner features."""
+    if mode not in ("points", "curve", "outline"):
+        raise ShowFaceError(f"unknown distance mode {mode!r}; use points, curve or outline")
     compared = _pairs(pred, truth, lines)
     if not compared:
         raise ShowFaceError("the two feature sets have no line in common to compare")
@@ -68,8 +73,11 @@ def feature_distances(pred: FaceFeatures, truth: FaceFeatures, lines=None, *,
         sim = fit_similarity(a, b)
         compared = {n: (sim.apply(p), t) for n, (p, t) in compared.items()}
     u = unit or 1.0
-    if mode == "curve":
-        return {n: curve_distance(p, t) / u for n, (p, t) in compared.items()}
+    if mode in ("curve", "outline"):
+        as_curve = set(compared) if mode == "curve" else set(OUTLINES)
+        return {n: (curve_distance(p, t) if n in as_curve else
+                    float(np.linalg.norm(p - t, axis=1).mean())) / u
+                for n, (p, t) in compared.items()}
     return {n: float(np.linalg.norm(p - t, axis=1).mean() / u) for n, (p, t) in compared.items()}
 
 

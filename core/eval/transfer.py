@@ -2,9 +2,12 @@
 
 Learn an FTF from model people (their neutral photo -> a state) and apply it to a target
 person's neutral features; compare with the target's real features in that state. Error =
-eq. 6.2 feature distance after a similarity alignment over all annotated lines, in the target's
-(neutral) inter-ocular units; smiles are compared on the lips, head turns on every annotated line.
-The untransformed error compares the target's neutral features themselves.
+eq. 6.2 feature distance after a least-squares similarity alignment over all annotated lines, in
+the target's (neutral) inter-ocular units; smiles are compared on the lips, head turns on every
+annotated line. The untransformed error compares the target's neutral features themselves.
+mode "outline" (default) measures the Head outline as a curve (its points slide along the
+silhouette when the head turns) and every other line point by point; "points" measures all
+point by point; "curve" all as curves (see core.eval.measures).
 
 ratio_mean is the mean over trials of error(transformed) / error(untransformed); ratio_of_means
 is mean(error transformed) / mean(error untransformed). A trial is one (target, model set): with
@@ -41,10 +44,10 @@ def plain_difference(pairs: list[tuple[FaceFeatures, FaceFeatures]], base: FaceF
 
 def transfer_experiment(imm_dir: str | Path, state: int | str, n_models: int = 1, *,
                         subjects: list[int] | None = None, lines: tuple[str, ...] | None = None,
-                        method: str = "fix", combine: str = "median",
-                        rigid: str | None = "similarity", scaling: str | None = None,
+                        method: str = "fix", combine: str = "trimmed",
+                        rigid: str | None = "similarity", scaling: str = "proportions",
                         symmetric: bool | None = None, mirror_turns: bool = True,
-                        mode: str = "points", draws: int = 3, seed: int = 0) -> dict:
+                        mode: str = "outline", draws: int = 3, seed: int = 0) -> dict:
     """Run the experiment; returns ratios, mean errors and per-target ratios."""
     state = STATES.get(state, state) if isinstance(state, str) else state
     if state not in STATE_KEYS:

@@ -19,10 +19,13 @@ on top of a mix goes through the perspective calibration function (eq. 4.12).
 """
 from __future__ import annotations
 
+import json
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
+from core.atomic import write_text_atomic
 from core.errors import ShowFaceError
 from core.face.align import face_frame, mirrored, remove_rigid_motion, swap_side
 from core.face.features import FaceFeatures, FeatureLine
@@ -36,7 +39,7 @@ GROUPS: dict[str, tuple[str, ...]] = {
     "Nose": ("Nose",),
 }
 _GROUP_OF = {line: g for g, lines in GROUPS.items() for line in lines}
-SCALINGS = ("none", "feature", "face")
+SCALINGS = ("none", "feature", "face", "proportions")
 
 
 def _width(f: FaceFeatures, lines: tuple[str, ...]) -> float | None:
@@ -52,6 +55,9 @@ def feature_sizes(f: FaceFeatures) -> dict[str, float]:
     out = {g: w for g, lines in GROUPS.items() if (w := _width(f, lines))}
     if (w := _width(f, ("Head",))):
         out["face"] = w
+    lips = [f.lines[n].points for n in GROUPS["lips"] if n in f.lines]
+    if lips:  # how far the mouth sits below the eye line (the face frame's y is 0 there)
+        out["mouth_drop"] = float(np.concatenate(lips)[:, 1].mean())
     return out
 
 
@@ -64,7 +70,7 @@ class FTF:
     mapping: FaceFeatures           # same lines and points as source, holding vectors M
     from_state: str = "neutral"
     models: list[str] = field(default_factory=list)
-    scaling: str = "feature"        # how vectors follow the base's size: none | feature | face
+    scaling: str = "proportions"    # how vectors follow the base's size (see SCALINGS)
     sizes: dict[str, float] = field(default_factory=dict)  # source feature sizes (face frame)
 
     def destination(self) -> FaceFeatures:
@@ -101,7 +107,7 @@ def _difference(a: FaceFeatures, b: FaceFeatures) -> FaceFeatures:
 
 # --- learning ---------------------------------------------------------------------------------
 def learn_pair(src: FaceFeatures, dst: FaceFeatures, state: str, *, from_state: str = "neutral",
-               rigid: str | None = "similarity", scaling: str = "feature",
+               rigid: str | None = "similarity", scaling: str = "proportions",
                model: str | None = None) -> FTF:
     """The FTF of one model person from its source to its destination photo."""
     if scaling not in SCALINGS:
@@ -147,6 +153,8 @@ def _scale_factors(ftf_sizes: dict[str, float], base_sizes: dict[str, float], sc
     def ratio(key: str) -> float:
         a, b = ftf_sizes.get(key), base_sizes.get(key)
         return b / a if a and b else 1.0
+    if scaling == "proportions":  # a longer face moves further up and down
+        return np.array([1.0, ratio("mouth_drop")])
     if scaling == "feature" and name in _GROUP_OF:
         r = ratio(_GROUP_OF[name])
         return np.array([r, r])
@@ -169,20 +177,21 @@ def _robust_mean(stack: np.ndarray, combine: str) -> np.ndarray:
 
 def learn(pairs: list[tuple[FaceFeatures, FaceFeatures]], state: str, *,
           from_state: str = "neutral", rigid: str | None = "similarity",
-          scaling: str | None = None, combine: str = "median",
+          scaling: str = "proportions", combine: str = "trimmed",
           models: list[str] | None = None, symmetric: bool | None = None,
           mirrored_pairs: list[tuple[FaceFeatures, FaceFeatures]] | None = None) -> FTF:
     """One FTF from one or many (source, destination) pairs, one pair per model person.
 
-    scaling defaults to "face" for head movements ("head:…") and "feature" otherwise.
+    scaling: how vectors follow the base's size beyond the face frame's IOD normalization
+    ("proportions": vertical components by how far below the eyes the mouth sits; "feature":
+    each feature by its width; "face": sideways components by the face's width; "none").
+    combine: "trimmed" (mean without the outer 20% each side), "median" or "mean".
     symmetric (default: on except for head movements) averages each person's FTF with its
     mirror image. mirrored_pairs are pairs of the mirror-image action (for "head:yaw+30", the
     same models turning the other way): their mirrored FTFs join the combination as more samples.
     """
     if not pairs:
         raise ShowFaceError("learning an FTF needs at least one (source, destination) pair")
-    if scaling is None:
-        scaling = "face" if state.startswith("head:") else "feature"
     names = models or [s.image or f"model{i + 1}" for i, (s, _) in enumerate(pairs)]
     if symmetric is None:
         symmetric = not state.startswith("head:")
@@ -287,3 +296,123 @@ def calibrate(head: FTF, terms: list[tuple[FTF, float]]) -> FTF:
                      scaling=head.scaling)
     out.models = list(head.models)
     return out
+
+
+# --- files: one JSON file per FTF, a folder of them is a library -----------------------------
+FORMAT = "showface.ftf/1"
+
+
+def _exact(features: FaceFeatures) -> dict:
+    """Features as JSON with 6 decimals (face-frame units are small numbers)."""
+    data = features.to_dict()
+    data["lines"] = {n: {"points": np.round(l.points, 6).tolist(), "control": list(l.control)}
+                     for n, l in features.lines.items()}
+    data["points"] = {n: np.round(p, 6).tolist() for n, p in features.points.items()}
+    return data
+
+
+def key_of(ftf: FTF) -> str:
+    """The library key: the state, or "from->to" for a transition that does not start neutral."""
+    return ftf.state if ftf.from_state == "neutral" else f"{ftf.from_state}->{ftf.state}"
+
+
+def to_dict(ftf: FTF) -> dict:
+    return {"format": FORMAT, "state": ftf.state, "from_state": ftf.from_state,
+            "models": list(ftf.models), "scaling": ftf.scaling,
+            "sizes": {k: round(float(v), 6) for k, v in ftf.sizes.items()},
+            "source": _exact(ftf.source), "mapping": _exact(ftf.mapping)}
+
+
+def from_dict(data: dict, source: str | Path | None = None) -> FTF:
+    if not isinstance(data, dict) or data.get("format") != FORMAT:
+        raise ShowFaceError(f"not an FTF file: expected \"format\": \"{FORMAT}\"", file=source)
+    try:
+        src = FaceFeatures.from_dict(data["source"], source)
+        mapping = FaceFeatures.from_dict(data["mapping"], source)
+        scaling = str(data.get("scaling", "proportions"))
+        ftf = FTF(str(data["state"]), src, mapping, str(data.get("from_state", "neutral")),
+                  [str(m) for m in data.get("models", [])], scaling,
+                  {str(k): float(v) for k, v in (data.get("sizes") or {}).items()})
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ShowFaceError(f"malformed FTF: missing or wrong field ({exc})", file=source) from None
+    if scaling not in SCALINGS:
+        raise ShowFaceError(f"unknown scaling {scaling!r}; use one of {', '.join(SCALINGS)}",
+                            file=source)
+    bad = [n for n in src.lines if n not in mapping.lines
+           or mapping.lines[n].points.shape != src.lines[n].points.shape]
+    bad += [n for n in src.points if n not in mapping.points]
+    if bad:
+        raise ShowFaceError(f"mapping does not match the source features at {', '.join(bad)}",
+                            file=source, hint="every source line needs one vector per point")
+    return ftf
+
+
+def save(ftf: FTF, path: str | Path) -> None:
+    write_text_atomic(path, json.dumps(to_dict(ftf), separators=(",", ":")) + "\n")
+
+
+def load(path: str | Path) -> FTF:
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise ShowFaceError("FTF file not found", file=path) from None
+    except OSError as exc:
+        raise ShowFaceError(f"cannot read FTF file: {exc.strerror}", file=path) from None
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise ShowFaceError(f"not valid JSON: {exc.msg}", file=path, line=exc.lineno,
+                            col=exc.colno) from None
+    return from_dict(data, path)
+
+
+def file_name(key: str) -> str:
+    """"expr:smile" -> expr_smile.json, "head:yaw+30" -> head_yawp30.json."""
+    return (key.replace("->", "__").replace(":", "_").replace("+", "p").replace("-", "m")
+            + ".json")
+
+
+class FtfLibrary:
+    """A folder of FTF files, keyed by their state ("viseme:A", "expr:smile", "head:yaw+30");
+    the key is read from each file, so file names are only a convention."""
+
+    def __init__(self, folder: str | Path):
+        self.folder = Path(folder)
+        self._cache: dict[str, FTF] | None = None
+
+    def _scan(self) -> dict[str, FTF]:
+        if self._cache is None:
+            self._cache = {}
+            if self.folder.is_dir():
+                for path in sorted(self.folder.glob("*.json")):
+                    ftf = load(path)
+                    self._cache[key_of(ftf)] = ftf
+        return self._cache
+
+    def keys(self) -> list[str]:
+        return sorted(self._scan())
+
+    def __contains__(self, key: str) -> bool:
+        return key in self._scan()
+
+    def __len__(self) -> int:
+        return len(self._scan())
+
+    def get(self, key: str) -> FTF:
+        lib = self._scan()
+        if key not in lib:
+            raise ShowFaceError(f"no FTF for {key!r} in the library", file=self.folder,
+                                hint=f"known: {', '.join(sorted(lib)) or 'none'}")
+        return lib[key]
+
+    __getitem__ = get
+
+    def add(self, ftf: FTF) -> Path:
+        """Save (replacing the FTF of the same key) and return the file written."""
+        self.folder.mkdir(parents=True, exist_ok=True)
+        path = self.folder / file_name(key_of(ftf))
+        save(ftf, path)
+        if self._cache is not None:
+            self._cache[key_of(ftf)] = ftf
+        return path
