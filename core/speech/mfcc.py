@@ -10,6 +10,7 @@ variance normalization, and the Euclidean distance of c1..c12 averaged along the
 from __future__ import annotations
 
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
 from core.speech.audio_io import resample
 
@@ -111,15 +112,28 @@ def dtw(cost: np.ndarray) -> tuple[float, np.ndarray]:
 
 
 def speech_span(audio: np.ndarray, sr: int, floor_db: float = 35.0) -> tuple[int, int]:
-    """(start, end) sample indices of the audio without the leading and trailing stretches
-    quieter than `floor_db` below its loudest 20 ms frame."""
+    """(start, end) sample indices of the audio without its leading and trailing silence.
+
+    Levels of 20 ms frames, median-smoothed over 70 ms so a click is not speech; a frame is
+    speech when it is above both `floor_db` below the loudest and a third of the way from the
+    noise floor (10th percentile) to the speech level (95th percentile), so recordings with a
+    noisy background (GRID) are trimmed as well as clean synthetic ones."""
     hop = max(1, sr // 100)
     f = frames(audio, 2 * hop, hop)
     level = 10.0 * np.log10((f.astype(np.float64) ** 2).mean(1) + 1e-12)
-    loud = np.flatnonzero(level > level.max() - floor_db)
+    if len(level) >= 7:
+        level = np.median(sliding_window_view(np.pad(level, 3, mode="edge"), 7), axis=1)
+    noise, peak = np.percentile(level, 10), np.percentile(level, 95)
+    threshold = max(level.max() - floor_db, noise + (peak - noise) / 3.0)
+    loud = np.flatnonzero(level > threshold)
     if not len(loud):
         return 0, len(audio)
-    return int(loud[0] * hop), int(min(len(audio), loud[-1] * hop + 2 * hop))
+    # runs of loud frames, joined across gaps under 250 ms; a run that never comes within
+    # 15 dB of the loudest (a breath, a chair creak after the sentence) is not speech
+    breaks = np.flatnonzero(np.diff(loud) > 25)
+    runs = np.split(loud, breaks + 1)
+    kept = [r for r in runs if level[r].max() >= level.max() - 15.0] or runs
+    return int(kept[0][0] * hop), int(min(len(audio), kept[-1][-1] * hop + 2 * hop))
 
 
 def trim_silence(audio: np.ndarray, sr: int, floor_db: float = 35.0) -> np.ndarray:

@@ -178,3 +178,17 @@ def test_phonemes_can_follow_espeaks_durations(bank):
     level = lambda p: np.sqrt(np.mean(utt.audio[int(p.start_ms * sr / 1000):int(p.end_ms * sr / 1000)] ** 2))  # noqa: E731
     vowels = [level(p) for p in got if p.symbol in ("eI", "aU", "V", "oU", "0")]
     assert min(vowels) > 0.02
+
+
+def test_alignment_without_word_times_finds_grid_words(grid):
+    errors = []
+    espeak = EspeakVoice()
+    for clip_id in ("bbaf2n", "bbbm1s", "bgwh9s", "bris3s"):
+        clip = load_grid_clip(grid, clip_id)
+        speech = [p for p in align_recording(clip.audio, clip.sample_rate, clip.transcript) if not is_pause(p.symbol)]
+        render = espeak.synthesize(clip.transcript)
+        rendered = [p for p in clean_phonemes(render.phonemes) if not is_pause(p.symbol)]
+        for word, truth in zip(render.words, clip.words):   # the first phoneme of each word
+            k = next(i for i, p in enumerate(rendered) if p.start_ms >= word.start_ms - 1.0)
+            errors.append(speech[k].start_ms - truth.start_ms)
+    assert np.median(np.abs(errors)) < 60.0, np.round(errors)

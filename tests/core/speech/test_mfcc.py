@@ -35,3 +35,15 @@ def test_cepstral_distance_on_real_speech(grid):
     assert same < 0.1 * other
     assert other < noise
     assert abs(cepstral_distance(b, sr, a, sr) - other) < 1e-6 * max(other, 1)
+
+
+def test_speech_span_ignores_a_noisy_background(grid):
+    from core.speech.diphone.grid import read_align, spoken_words
+    from core.speech.mfcc import speech_span
+
+    for clip in ("bbaf2n", "bgwh9s", "bris3s"):
+        audio, sr = read_video_audio(grid / "video" / f"{clip}.mpg")
+        words = spoken_words(read_align(grid / "align" / f"{clip}.align"))
+        start, end = speech_span(audio, sr)
+        assert abs(1000 * start / sr - words[0].start_ms) < 100, clip
+        assert abs(1000 * end / sr - words[-1].end_ms) < 250, clip   # "soon" trails off
