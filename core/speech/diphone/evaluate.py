@@ -85,3 +85,20 @@ def speaker_similarity(grid_dir: str | Path, held_out: Sequence[str] = DEFAULT_H
             "diphone_ratio": mean["diphone"] / mean["espeak"],
             "splice_ratio": mean["splice"] / mean["espeak"],
             "build_seconds": build_s, "bank": voice.bank.report.summary()}
+
+
+def cross_validated_similarity(grid_dir: str | Path, folds: int = 2, search: str | None = "fft") -> dict:
+    """Every clip held out once: clips are dealt into `folds` groups, a voice is built from the
+    others for each group. The splice baseline here has eSpeak say the words no training clip
+    has, so it is handicapped where the diphone voice is not; the ratios are over all clips."""
+    ids = grid_ids(grid_dir)
+    groups = [ids[k::folds] for k in range(folds)]
+    rows = []
+    for k, held in enumerate(groups):
+        train = [i for g, grp in enumerate(groups) if g != k for i in grp]
+        rows += speaker_similarity(grid_dir, held, train=train, search=search)["clips"]
+    mean = {key: float(np.mean([r[key] for r in rows])) for key in ("espeak", "diphone", "splice")}
+    return {"clips": rows, "mean": mean, "folds": folds,
+            "diphone_ratio": mean["diphone"] / mean["espeak"],
+            "splice_ratio": mean["splice"] / mean["espeak"],
+            "splice_words_from_espeak": int(sum(r["splice_words_from_espeak"] for r in rows))}

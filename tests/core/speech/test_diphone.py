@@ -192,3 +192,24 @@ def test_alignment_without_word_times_finds_grid_words(grid):
             k = next(i for i, p in enumerate(rendered) if p.start_ms >= word.start_ms - 1.0)
             errors.append(speech[k].start_ms - truth.start_ms)
     assert np.median(np.abs(errors)) < 60.0, np.round(errors)
+
+
+def test_build_reports_progress_and_can_be_cancelled(recordings):
+    seen = []
+    build_bank(recordings[0], progress=seen.append)
+    assert seen == sorted(seen) and seen[-1] == 1.0
+    with pytest.raises(ShowFaceError, match="cancelled"):
+        build_bank(recordings[0], cancelled=lambda: True)
+    with pytest.raises(ShowFaceError):
+        build_bank([])
+
+
+def test_the_fallback_rule_orders_stand_ins_by_class():
+    assert phoneme_distance("t", "t") == 0
+    assert phoneme_distance("t", "t#") == 1          # same manner, voicing and place
+    assert phoneme_distance("t", "d") == 2           # same manner and place
+    assert phoneme_distance("t", "g") == 3           # same manner only
+    assert phoneme_distance("t", "s") == 4           # both obstruents
+    assert phoneme_distance("t", "a") == 6
+    assert phoneme_distance("I", "i:") < phoneme_distance("I", "u:")
+    assert phoneme_distance("_", "t") == np.inf and phoneme_distance("t", "_") == np.inf
