@@ -36,7 +36,7 @@ class ExportDialog(QDialog):
         self.setWindowTitle("Export the story")
         self.session, self.runner = session, runner
         self.task_id: int | None = None
-        self.result = None
+        self.outcome = None
         self.error: str | None = None
         self.format = QComboBox()
         self.format.addItems(list(FORMATS))
@@ -122,7 +122,7 @@ class ExportDialog(QDialog):
         if not out:
             self._fail("choose where to export to")
             return
-        self.result, self.error = None, None
+        self.outcome, self.error = None, None
         if suffix == ".fml":
             try:
                 save(self.session.doc, out)
@@ -155,7 +155,7 @@ class ExportDialog(QDialog):
 
     def _done(self, result) -> None:
         self.task_id = None
-        self.result = result
+        self.outcome = result
         self.export_button.setEnabled(True)
         self.progress.setValue(1000)
         frames = getattr(result, "frames", None)

@@ -8,13 +8,14 @@ because the Player re-resolves the live document.
 """
 from __future__ import annotations
 
+import math
+
 from PySide6.QtCore import QObject, Qt, Signal
 from PySide6.QtGui import QPixmap
 from PySide6.QtWidgets import (QCheckBox, QHBoxLayout, QLabel, QPushButton, QSizePolicy, QSlider,
                                QVBoxLayout, QWidget)
 
 from core.authoring.layout import Block, Group
-from core.authoring.snapping import to_frame
 from studio.preview.slicer import PreviewSlicer
 from studio.qimage import rgb_to_qimage
 
@@ -26,6 +27,8 @@ class _PlayerBridge(QObject):
 
 
 class PreviewPanel(QWidget):
+    frame_shown = Signal(float)     # the time of each frame put on screen
+
     def __init__(self, session, parent=None):
         super().__init__(parent)
         self.session = session
@@ -145,6 +148,7 @@ class PreviewPanel(QWidget):
     # ---- frames ----------------------------------------------------------------------------
     def _show(self, t_ms: float, image) -> None:
         self.shown_t, self.shown_image = t_ms, image
+        self.frame_shown.emit(t_ms)
         pix = QPixmap.fromImage(rgb_to_qimage(image))
         size = self.image.size()
         self.image.setPixmap(pix.scaled(size, Qt.AspectRatioMode.KeepAspectRatio,
@@ -157,12 +161,14 @@ class PreviewPanel(QWidget):
     def _show_played(self, index: int, t_ms: float, image) -> None:
         if not self.playing:
             return                 # a frame queued before a pause or stop
+        loop = self.loop_range()
+        if loop is not None and not loop[0] <= t_ms < loop[1]:
+            return                 # queued before the loop jumped back
         self.played_frames += 1
         self._show(t_ms, image)
         self.session.time_ms = t_ms
         self.session.time_changed.emit(t_ms)
-        loop = self.loop_range()
-        if loop is not None and t_ms + 1000.0 / self.session.fps > loop[1]:
+        if loop is not None and t_ms + 1000.0 / self.session.fps >= loop[1]:
             self.player.seek(loop[0])
 
     def _time_changed(self, t_ms: float) -> None:
@@ -194,7 +200,10 @@ class PreviewPanel(QWidget):
 
     def step(self, frames: int) -> None:
         fps = self.session.fps
-        t = to_frame(self.session.time_ms, fps) + frames * 1000.0 / fps
+        here = self.session.time_ms * fps / 1000.0
+        on_frame = abs(here - round(here)) < 1e-6
+        k = round(here) if on_frame else (math.floor(here) if frames > 0 else math.ceil(here))
+        t = (k + frames) * 1000.0 / fps     # the next (or previous) frame instant
         self.pause()
         self.session.set_time(max(0.0, min(t, self.player.duration_ms)))
 

@@ -1,0 +1,97 @@
+"""The live preview: scrubbed frames equal core rendering at the same time, events drive an
+excl, playing shows edits at once, loop and frame step; no thread is left running."""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from PySide6.QtCore import Qt
+
+from core.fml import dumps, parse
+from core.render.player import Player
+from studio.story_panels import install_story_panels
+
+
+@pytest.fixture
+def panels(window):
+    return install_story_panels(window)
+
+
+def core_frame(session, t_ms, events=None):
+    player = Player(session.character, size=session.size)
+    try:
+        player.load(parse(dumps(session.doc)))
+        for name, value, at in events or ():
+            player.set_event(name, value, at)
+        return player.render_frame(t_ms)
+    finally:
+        player.close()
+
+
+def test_scrub_matches_core_rendering(qtbot, panels):
+    preview, session = panels.preview, panels.session
+    preview.slider.setValue(2300)                 # the user drags the slider
+    assert session.time_ms == 2300
+    result = preview.slicer.force_sync()
+    assert result is not None and result.t_ms == 2300
+    assert preview.shown_t == 2300
+    expected = core_frame(session, 2300)
+    assert np.array_equal(preview.shown_image, expected)
+    assert not np.array_equal(expected, core_frame(session, 0))   # the face does move
+    assert not preview.image.pixmap().isNull()
+    # frame step lands on the next frame instant
+    preview.next_button.click()
+    assert session.time_ms == pytest.approx(2320.0)     # 2300 -> nearest frame 2280 + 40
+    preview.back_button.click()
+    assert session.time_ms == pytest.approx(2280.0)
+
+
+def test_event_button_takes_the_branch(qtbot, panels, assets):
+    panels.open_story(assets / "stories" / "fig3-6-decision.fml")
+    preview, session = panels.preview, panels.session
+    assert session.layout().pending == {"event": "user", "at_ms": 0.0}
+    assert set(preview.event_buttons) == {("user", "0"), ("user", "1")}
+    qtbot.mouseClick(preview.event_buttons[("user", "1")], Qt.MouseButton.LeftButton)
+    assert session.events == [("user", "1", 0.0)]
+    lanes = {ln.label: ln.state for ln in session.layout().lanes}
+    assert lanes == {"user = 0": "not taken", "user = 1": "taken"}
+    texts = [mv.text for mv in session.player.program.timeline.moves]
+    assert texts == ["Bye"]
+    panels.timeline.scene.flush()
+    assert "(taken)" in " ".join(i.text() for i in panels.timeline.scene.items()
+                                 if hasattr(i, "text") and callable(i.text) and "user = 1" in i.text())
+    session.set_time(120)
+    preview.slicer.force_sync()
+    assert np.array_equal(preview.shown_image, core_frame(session, 120, [("user", "1", 0.0)]))
+
+
+def test_play_loop_and_edit_while_playing(qtbot, panels):
+    preview, session = panels.preview, panels.session
+    times = []
+    preview.frame_shown.connect(times.append)
+    session.loop_range = (1000.0, 1400.0)
+    preview.loop_box.setChecked(True)
+    preview.play()
+    assert preview.playing
+    qtbot.waitUntil(lambda: len(times) >= 14, timeout=20000)   # more than one round of the loop
+    # an edit while playing: the player re-resolves the live document at once
+    expr = next(b for b in session.layout().blocks if "surprise" in b.label)
+    session.select(expr)
+    assert panels.properties.set_value("val", "90")
+    assert session.player.program.timeline.moves  # rebuilt
+    assert any(mv.type == "surprise" and mv.val == 90.0 for mv in session.player.program.timeline.moves)
+    preview.pause()
+    assert not preview.playing
+    assert all(1000.0 <= t < 1400.0 for t in times)
+    assert times.count(1000.0) >= 2                          # it went round
+    preview.stop()
+    assert session.time_ms == 0.0
+
+
+def test_sound_notice_without_portaudio(qtbot, panels):
+    from core.sound import sound_available
+    ok, why = sound_available()
+    notice = panels.preview.notice
+    if ok:
+        assert not notice.isVisibleTo(panels.preview)
+    else:
+        assert notice.isVisibleTo(panels.preview) and "silently" in notice.text() and why in notice.text()
