@@ -120,3 +120,33 @@ def test_arrow_keys_nudge_as_one_step_and_delete_removes(window, plain_photo, qt
     window.undo_stack.undo()
     window.undo_stack.undo()
     assert np.allclose(features.lines["Nose"].points[2], NOSE[2], atol=1.5)
+
+
+@pytest.mark.skipif(not marking_ops.available("snap"), reason="core.face.marking not there yet")
+def test_snap_all_runs_off_the_gui_thread_and_undoes(window, imm, qtbot):
+    (image_id,) = window.images_panel.import_photos([imm / "01-1m.jpg"], "subject01")
+    features = window.project.image(image_id).features
+    before = features.copy()
+    with qtbot.waitSignal(window.runner.finished, timeout=60_000):
+        window.editor.snap_all_action.trigger()
+        assert window.runner.busy  # the window stays responsive meanwhile
+    assert features.lines != before.lines
+    assert window.undo_stack.undoText() == "snap all lines"
+    window.undo_stack.undo()
+    assert features == before
+
+
+@pytest.mark.skipif(not marking_ops.available("mirror"), reason="core.face.marking not there yet")
+def test_mirror_left_to_right(window, imm):
+    (image_id,) = window.images_panel.import_photos([imm / "01-1m.jpg"], "subject01")
+    features = window.project.image(image_id).features
+    right_before = features.lines["RightEyeTop"].copy()
+    window.editor.list.select_name("LeftEyeTop")
+    window.editor.mirror_action.trigger()
+    mirrored = features.lines["RightEyeTop"]
+    assert mirrored != right_before
+    # the mirror of the subject's left eye lands near the real right eye (image left)
+    assert abs(mirrored.points[:, 0].mean() - right_before.points[:, 0].mean()) < 25
+    assert window.editor.list.current_name() == "RightEyeTop"
+    window.undo_stack.undo()
+    assert features.lines["RightEyeTop"] == right_before
