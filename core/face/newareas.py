@@ -135,7 +135,8 @@ def fill_mouth(warped: np.ndarray, target_features: FaceFeatures,
         around = cv2.dilate(ring, np.ones((7, 7), np.uint8)) - ring
         if around.sum() > 0:
             skin = float((_luma(box) * around).sum() / around.sum())
-            inside *= np.clip(skin / _GENERIC_SKIN_REFERENCE, 0.35, 1.3)
+            # half-way (in log) to the face's light: teeth stay brighter than skin
+            inside *= np.clip(np.sqrt(skin / _GENERIC_SKIN_REFERENCE), 0.5, 1.2)
     alpha = mouth_mask(box.shape[:2], polygon - lo, max(0.6, 0.015 * width))[..., None]
     box = box * (1 - alpha) + inside * alpha
     out[lo[1]:hi[1] + 1, lo[0]:hi[0] + 1] = np.clip(box + 0.5, 0, 255).astype(out.dtype)

@@ -23,7 +23,8 @@ from core.errors import ShowFaceError
 from core.face.features import LINE_NAMES, POINT_NAMES, FaceFeatures
 from core.face.regions import HEAD_RAYS, PATCH_FEATURES, PATCH_NAMES, islands, patch_labels, face_frame
 
-FIXED_POINT_STEPS = 4
+FIXED_POINT_STEPS = 3
+NEWTON_STEPS = 3
 TARGET_CORRECTIONS = 2
 PRUNE = 2e-3
 
@@ -121,6 +122,7 @@ def _ray_hit(nodes: np.ndarray, points: np.ndarray, direction: tuple[int, int]
     with np.errstate(divide="ignore", invalid="ignore"):
         t = (c - ca[None]) / den[None]
     ok = (den[None] != 0) & (t >= 0) & (t <= 1)
+    t = np.where(ok, t, 0.0)
     hit = a[None, :, along] + t * (b - a)[None, :, along]
     dist = (hit - nodes[:, along:along + 1]) * sign
     dist = np.where(ok & (dist >= 0), dist, np.inf)
@@ -337,12 +339,32 @@ class FixWarper:
     def coarse_backward(self, target: FaceFeatures) -> np.ndarray:
         """Destination-side coarse backward displacement B: x + B(x) is the source point."""
         F = self.forward_field(target)
-        B = -F
         scale, shift = self._to_index
+        # fixed-point steps s = x - F(s), then Newton steps on s + F(s) = x: the fixed point
+        # alone diverges where the warp stretches more than 2× (a turned head's appearing side)
+        g = 1.0 / self.grid_step
+        dFx_dy, dFx_dx = np.gradient(F[..., 0])
+        dFy_dy, dFy_dx = np.gradient(F[..., 1])
+        J = np.stack([1 + dFx_dx * g, dFx_dy * g, dFy_dx * g, 1 + dFy_dy * g], -1).astype(np.float32)
+        B = -F
         for _ in range(FIXED_POINT_STEPS):
             at = (self._nodes + B) * scale + shift
-            B = -cv2.remap(F, at[..., 0], at[..., 1], cv2.INTER_LINEAR,
-                           borderMode=cv2.BORDER_REPLICATE)
+            B = -cv2.remap(F, at[..., 0], at[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        limit = 2.0 * self.grid_step
+        for _ in range(NEWTON_STEPS):
+            at = (self._nodes + B) * scale + shift
+            Fs = cv2.remap(F, at[..., 0], at[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            Js = cv2.remap(J, at[..., 0], at[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            r = B + Fs  # (s + F(s)) - x with s = x + B
+            a, b, c, d = Js[..., 0], Js[..., 1], Js[..., 2], Js[..., 3]
+            det = a * d - b * c
+            ok = det > 0.05
+            det = np.where(ok, det, 1.0)
+            sx = np.where(ok, (d * r[..., 0] - b * r[..., 1]) / det, r[..., 0])
+            sy = np.where(ok, (a * r[..., 1] - c * r[..., 0]) / det, r[..., 1])
+            step = np.stack([sx, sy], -1)
+            norm = np.linalg.norm(step, axis=-1, keepdims=True)
+            B = B - step * np.minimum(1.0, limit / np.maximum(norm, 1e-9))
         # the coarse B misses sharp changes between close features: spread the misses at the
         # target points (K is built at the base points, close enough to correct in two steps)
         q = target_points(self.features, target).astype(np.float32)

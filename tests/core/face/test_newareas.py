@@ -52,13 +52,19 @@ def test_fill_darkens_the_opened_mouth_like_the_real_photo(imm, open_mouths):
         inside = mouth_mask(img.shape[:2], mouth_interior(target), 0) > 0.5
         real_inside = mouth_mask(img.shape[:2], mouth_interior(real), 0) > 0.5
         assert inside.sum() > 50
-        before, after = _luma(warped)[inside].mean(), _luma(filled)[inside].mean()
-        truth = _luma(photo)[real_inside].mean()
+        # the cavity: the darker half of the opening turns dark like the real open mouth
+        dark = lambda a, m: np.percentile(_luma(a)[m], 30)
+        before, after, truth = dark(warped, inside), dark(filled, inside), dark(photo, real_inside)
         assert after < before - 15, (before, after)
         assert abs(after - truth) < abs(before - truth), (before, after, truth)
-        # teeth: some bright, unsaturated pixels appear in the opening
+        # teeth: pixels brighter than the skin around the mouth and unsaturated appear
+        ring = cv2.dilate(inside.astype(np.uint8), np.ones((25, 25), np.uint8)).astype(bool)
+        skin_v = cv2.cvtColor(warped, cv2.COLOR_RGB2HSV)[ring & ~inside][:, 2].mean()
         hsv = cv2.cvtColor(filled, cv2.COLOR_RGB2HSV)[inside]
-        assert ((hsv[:, 2] > 140) & (hsv[:, 1] < 90)).mean() > 0.05
+        teeth = (hsv[:, 2] > skin_v) & (hsv[:, 1] < 80)
+        assert teeth.mean() > 0.05
+        assert ((cv2.cvtColor(warped, cv2.COLOR_RGB2HSV)[inside][:, 2] > skin_v)
+                & (cv2.cvtColor(warped, cv2.COLOR_RGB2HSV)[inside][:, 1] < 80)).mean() < teeth.mean()
         outside = ~cv2.dilate(inside.astype(np.uint8), np.ones((15, 15), np.uint8)).astype(bool)
         assert np.array_equal(filled[outside], warped[outside])
 
