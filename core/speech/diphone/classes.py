@@ -12,6 +12,7 @@ and a pause only ever stands for a pause, so a spoken phoneme never becomes sile
 """
 from __future__ import annotations
 
+import functools
 import math
 
 PAUSE = "_"
@@ -76,6 +77,7 @@ def describe(symbol: str) -> tuple[str, str, object, object]:
     return ("obstruent", "other", None, None)
 
 
+@functools.lru_cache(maxsize=4096)
 def phoneme_distance(a: str, b: str) -> float:
     """How far phoneme b is from standing in for phoneme a (the scale in the module docstring)."""
     a, b = normalize(a), normalize(b)
