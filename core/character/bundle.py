@@ -56,7 +56,7 @@ class Character:
         """The character's voice (core.speech), loaded once on first use."""
         if self._voice is None:
             from core.render.parts import load_voice  # the speech area, or its stand-in
-            self._voice = load_voice(self.voice_spec)
+            self._voice = load_voice(self.voice_spec, base=self.folder)
         return self._voice
 
 

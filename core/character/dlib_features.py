@@ -28,7 +28,8 @@ def detect_landmarks(image: np.ndarray) -> np.ndarray:
 
     detector = dlib.get_frontal_face_detector()
     predictor = dlib.shape_predictor(face_recognition_models.pose_predictor_model_location())
-    faces = detector(image, 1)
+    image = np.ascontiguousarray(image, dtype=np.uint8)  # dlib silently finds nothing otherwise
+    faces = detector(image, 1) or detector(image, 2)
     if not faces:
         raise ShowFaceError("no face found in the photo", hint="use a frontal, well-lit photo")
     face = max(faces, key=lambda r: r.width() * r.height())

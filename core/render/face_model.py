@@ -8,6 +8,7 @@ This is the render side's one door to core.face:
   back to MPEG-4 FAP semantics (core.render.face_standin).
 * the warp: core.face.warp.FixWarper, built on the face's region of interest only (the face
   plus a margin; the FIX field is zero at its border, so the rest of the frame is the photo).
+* newly visible areas: core.face.newareas fills an opened mouth (when the photo's is closed).
 While core.face is not importable, the stand-in warp (core.render.face_standin) is used.
 """
 from __future__ import annotations
@@ -121,7 +122,12 @@ class FaceModel:
             patch = self._warper.warp(self._warper_base(), local.all_points())
         out = self.image.copy()
         out[y0:y1, x0:x1] = patch
-        return face_standin.fill_mouth(out, target, self.in_mouth) if self._fill else out
+        if not self._fill or mouth_opening(target) < 1.0:
+            return out
+        newareas = parts._module("core.face.newareas")
+        if newareas is not None:  # the in-mouth image (the character's or the generic one)
+            return newareas.fill_mouth(out, target, self.in_mouth)
+        return face_standin.fill_mouth(out, target, self.in_mouth)
 
     def _warper_base(self) -> np.ndarray:
         x0, y0 = self.roi[:2]

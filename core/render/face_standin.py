@@ -44,6 +44,8 @@ class FaceFrame:
         self.center = head.points.mean(0) if head is not None else allp.mean(0)
         self.radius = (float(np.ptp(head.points[:, 0])) / 2 if head is not None
                        else 1.6 * self.es)
+        self.radius_y = (float(np.ptp(head.points[:, 1])) / 2 if head is not None
+                         else 2.0 * self.es)
         self.neck = self.center + np.array([0.0, 1.2 * self.radius])
 
 
@@ -123,10 +125,10 @@ def rotate_head(f: FaceFeatures, frame: FaceFrame, head: dict) -> FaceFeatures:
         p = p.copy()
         # a point on a sphere of the head's radius turns by the angle (+yaw = subject's left =
         # image right)
-        for axis, ang in ((0, yaw), (1, pitch)):
+        for axis, ang, rad in ((0, yaw, r), (1, pitch, frame.radius_y)):
             if ang:
-                u = np.clip((p[:, axis] - c[axis]) / r, -0.999, 0.999)
-                p[:, axis] = c[axis] + r * np.sin(np.arcsin(u) + ang)
+                u = np.clip((p[:, axis] - c[axis]) / rad, -0.999, 0.999)
+                p[:, axis] = c[axis] + rad * np.sin(np.arcsin(u) + ang)
         if roll:
             d = p - frame.neck
             cs, sn = np.cos(roll), np.sin(roll)

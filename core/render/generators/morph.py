@@ -17,6 +17,9 @@ from core.face.features import FaceFeatures
 from core.fml.state import FaceState
 from core.render.generators.base import BaseGenerator
 from core.render.generators.fix import FixGenerator
+from core.render.parts import _module
+
+_morph = _module("core.face.morph")  # the optical-flow baseline's own flow and inverse warp
 
 
 def _dominant(state: FaceState) -> tuple[FaceState, float]:
@@ -50,9 +53,12 @@ class MorphGenerator(BaseGenerator):
         with self._flow_lock:
             if k in self._flows:
                 return self._flows[k]
-        target = cv2.cvtColor(np.ascontiguousarray(self._fix.render(key)), cv2.COLOR_RGB2GRAY)
-        # backward flow (key -> base) so a frame is one inverse remap of the base photo
-        flow = cv2.calcOpticalFlowFarneback(target, self._gray, None, 0.5, 3, 15, 3, 5, 1.2, 0)
+        target = np.ascontiguousarray(self._fix.render(key))
+        if _morph is not None:   # core.face.morph: forward flow base -> key (DIS)
+            flow = _morph.dense_flow(self.image, target)
+        else:  # backward flow (key -> base): a frame is one inverse remap of the base photo
+            flow = cv2.calcOpticalFlowFarneback(cv2.cvtColor(target, cv2.COLOR_RGB2GRAY),
+                                                self._gray, None, 0.5, 3, 15, 3, 5, 1.2, 0)
         with self._flow_lock:
             self._flows[k] = flow
         return flow
@@ -60,5 +66,7 @@ class MorphGenerator(BaseGenerator):
     def _render(self, state: FaceState) -> np.ndarray:
         key, w = _dominant(state)
         flow = self._flow(key)
+        if _morph is not None:
+            return _morph.invert_and_sample(self.image, flow, w)
         return cv2.remap(self.image, self._gx + w * flow[..., 0], self._gy + w * flow[..., 1],
                          cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
