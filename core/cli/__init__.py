@@ -13,7 +13,7 @@ import sys
 from core.errors import ShowFaceError
 
 COMMAND_MODULES = ("fml_commands", "face_commands", "speech_commands", "render_commands",
-                   "voice_commands", "bench_commands", "eval_commands")
+                   "voice_commands", "bench_commands", "eval_commands", "serve_commands")
 
 
 def build_parser() -> argparse.ArgumentParser:
