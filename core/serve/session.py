@@ -1,0 +1,137 @@
+"""One page's player: the requests of core.serve.protocol carried out on a core Player, and
+the Player's frames, sound and ends turned into messages.
+
+`send(message)` must be safe to call from any thread (the server's puts it on its event loop);
+the Player calls back on its playback thread. The session never plays sound on the server's
+own speakers (sound=False): the page plays it.
+"""
+from __future__ import annotations
+
+import threading
+from typing import Callable
+
+from core.errors import ShowFaceError
+from core.render.player import PLAYING, Player
+from core.serve.protocol import Limits, Request, notice, pack_audio, pack_frame
+
+
+class Session:
+    def __init__(self, character, send: Callable[[bytes | str], None], *, size: int = 256,
+                 generator: str = "fix", limits: Limits | None = None):
+        self.limits = limits or Limits()
+        self.send = send
+        self.player = Player(character, size=size, generator=generator, sound=False)
+        self.player.on_frame(self._frame)
+        self.player.on_audio(self._audio)
+        self.player.on_end(self._end)
+        self.doc = None
+        self.fml_bytes = 0
+        self._told_waiting: str | None = None
+        self._reported_error = None
+        self._lock = threading.Lock()        # one request at a time, whatever thread runs it
+
+    # ---- requests ---------------------------------------------------------------------------
+    def handle(self, req: Request) -> dict:
+        """Carry out a checked request; ShowFaceError for what cannot be done."""
+        with self._lock:
+            return getattr(self, "_" + req.type)(req.body)
+
+    def _load(self, body: dict) -> dict:
+        from core.fml import parse
+        name = body.get("name") or "<page>"
+        text = body["fml"]
+        # parsed as text here: the reader would take a string without '<' for a file name
+        doc = parse(text, source=name)
+        player = self.player
+        was_playing, at = player.state == PLAYING, player.position_ms
+        events = {str(k): str(v) for k, v in (body.get("events") or {}).items()}
+        player.load(doc, events=events)
+        self.doc, self.fml_bytes, self._told_waiting = doc, len(text.encode("utf-8")), None
+        if body.get("keep_position"):
+            player.seek(at)
+            if was_playing:
+                player.play()
+        return self._info()
+
+    def _info(self) -> dict:
+        p, prog = self.player, self.player.program
+        return {"duration_ms": p.duration_ms, "fps": prog.splitter.fps,
+                "frames": prog.frame_count, "width": p.generator.width,
+                "height": p.generator.height, "sample_rate": prog.audio.sample_rate,
+                "pending": p.pending, "events": sorted(self.doc.model.events),
+                "fml_bytes": self.fml_bytes, "state": p.state}
+
+    def _play(self, body: dict) -> dict:
+        self.player.play()
+        self._reported_error = None
+        self._state()
+        return {"state": self.player.state}
+
+    def _pause(self, body: dict) -> dict:
+        self.player.pause()
+        self._state()
+        return {"state": self.player.state, "position_ms": self.player.position_ms}
+
+    def _stop(self, body: dict) -> dict:
+        self.player.stop()
+        self._told_waiting = None
+        self._state()
+        return {"state": self.player.state}
+
+    def _seek(self, body: dict) -> dict:
+        self.player.seek(float(body["ms"]))
+        return {"position_ms": self.player.position_ms}
+
+    def _event(self, body: dict) -> dict:
+        name, value = body["name"], str(body["value"])
+        self.player.set_event(name, value)
+        if self._told_waiting == name:
+            self._told_waiting = None
+        return {"position_ms": self.player.position_ms, "pending": self.player.pending}
+
+    def _edit(self, body: dict) -> dict:
+        """One DOM edit of the playing document; the Player re-resolves it at the next frame."""
+        from core.fml import model as m
+        from core.fml.edits import SetAttribute, SetTalkText, find
+        if self.doc is None:
+            raise ShowFaceError("nothing to edit: load a story first")
+        node = find(self.doc, body["path"])
+        if "text" in body:
+            if not isinstance(node, m.Talk):
+                raise ShowFaceError(f"{body['path']} is a <{node.TAG}>; only a <talk> has text")
+            SetTalkText(self.doc, node, body["text"]).do()
+        else:
+            value = body.get("value")
+            SetAttribute(self.doc, node, body["attribute"], None if value is None else str(value)).do()
+        return {"position_ms": self.player.position_ms, "duration_ms": self.player.duration_ms,
+                "pending": self.player.pending}
+
+    # ---- the Player's callbacks (playback thread) --------------------------------------------
+    def _frame(self, frame) -> None:
+        self.send(pack_frame(frame.index, frame.t_ms, frame.image, self.limits.jpeg_quality))
+        pending = self.player.pending if frame.state.waiting else None
+        if pending and self._told_waiting != pending["event"]:
+            self._told_waiting = pending["event"]
+            self.send(notice("waiting", event=pending["event"], at_ms=pending["at_ms"]))
+
+    def _audio(self, index: int, block) -> None:
+        self.send(pack_audio(index, index * 1000.0 / self.player.program.splitter.fps, block))
+
+    def _end(self) -> None:
+        self.send(notice("end", shown=self.player.shown, dropped=self.player.dropped))
+        self.send(notice("state", state="stopped", position_ms=self.player.position_ms))
+
+    def _state(self) -> None:
+        self.send(notice("state", state=self.player.state, position_ms=self.player.position_ms))
+
+    def check_player(self) -> None:
+        """Report a failure on the playback thread (it has no callback for that) once."""
+        err = self.player.error
+        if err is not None and err is not self._reported_error:
+            self._reported_error = err
+            text = err.format() if isinstance(err, ShowFaceError) else \
+                f"playback failed: {type(err).__name__}: {err}"
+            self.send(notice("error", message=text))
+
+    def close(self) -> None:
+        self.player.close()
