@@ -12,16 +12,21 @@ from core.errors import ShowFaceError
 
 
 class _Progress:
-    """progress(fraction, stage) as one line on stderr, only on a terminal."""
+    """progress(fraction) and note(stage) as one line on stderr, only on a terminal."""
 
     def __init__(self, label: str, stream=None):
         self.stream = stream or sys.stderr
         self.enabled = bool(getattr(self.stream, "isatty", lambda: False)())
         self.label, self.t0, self._last = label, time.monotonic(), None
+        self.fraction, self.stage = 0.0, ""
 
-    def __call__(self, fraction: float, stage: str = "") -> None:
+    def note(self, stage: str) -> None:
+        self.stage = stage
+
+    def __call__(self, fraction: float) -> None:
         if not self.enabled:
             return
+        stage = self.stage
         key = (int(100 * fraction), stage)
         if key == self._last:
             return
@@ -88,7 +93,7 @@ def _realism(args) -> int:
     from core.eval.report import write_realism
     data = _folder(args.data, "IMM data folder", "give the folder with NN-Kg.jpg and NN-Kg.asf")
     kw = _realism_kwargs(args)
-    run = _run("eval realism", lambda p: run_realism(data, progress=p, **kw))
+    run = _run("eval realism", lambda p: run_realism(data, progress=p, note=p.note, **kw))
     print(write_realism(args.output, run) / "report.md", file=sys.stderr)
     return 0
 
@@ -96,9 +101,10 @@ def _realism(args) -> int:
 def _lipsync(args) -> int:
     from core.eval.lipsync import run_lipsync
     from core.eval.report import write_lipsync
-    data = _folder(args.video_dir, "GRID folder", "give the folder with video/ID.mpg and align/ID.align")
+    data = _folder(args.video_dir, "GRID folder",
+                   "give the folder with video/ID.mpg and align/ID.align")
     kw = _lipsync_kwargs(args)
-    run = _run("eval lipsync", lambda p: run_lipsync(data, progress=p, **kw))
+    run = _run("eval lipsync", lambda p: run_lipsync(data, progress=p, note=p.note, **kw))
     print(write_lipsync(args.output, run) / "report.md", file=sys.stderr)
     return 0
 
@@ -109,7 +115,8 @@ def _timeliness(args) -> int:
     sizes = [int(s) for s in _csv(args.sizes)] if args.sizes else None
     if sizes and any(not 16 <= s <= 4096 for s in sizes):
         raise ShowFaceError(f"--sizes {args.sizes}: each must be between 16 and 4096 pixels")
-    run = _run("eval timeliness", lambda p: run_timeliness(sizes=sizes, quick=args.quick, progress=p))
+    run = _run("eval timeliness", lambda p: run_timeliness(sizes=sizes, quick=args.quick,
+                                                           progress=p, note=p.note))
     print(write_timeliness(args.output, run) / "report.md", file=sys.stderr)
     return 0
 
@@ -127,9 +134,9 @@ def _all(args) -> int:
     rk, lk = _realism_kwargs(args), _lipsync_kwargs(args)
 
     def work(p):
-        r = run_realism(imm, progress=scaled(p, 0.0, 0.5), **rk)
-        ls = run_lipsync(grid, progress=scaled(p, 0.5, 0.9), **lk)
-        t = run_timeliness(quick=args.quick, progress=scaled(p, 0.9, 1.0))
+        r = run_realism(imm, progress=scaled(p, 0.0, 0.5), note=p.note, **rk)
+        ls = run_lipsync(grid, progress=scaled(p, 0.5, 0.9), note=p.note, **lk)
+        t = run_timeliness(quick=args.quick, progress=scaled(p, 0.9, 1.0), note=p.note)
         return r, ls, t
     r, ls, t = _run("eval all", work)
     print(write_all(args.output, r, ls, t) / "report.md", file=sys.stderr)

@@ -14,15 +14,16 @@ CRITERIA = [  # code, name, the thesis's score for ShowFace (Table 6-3)
 
 
 def _realism(r: dict) -> list[str]:
-    out = []
-    for s, v in r["per_state"].items():
-        fix, floor = v.get("fix"), v["none"]
-        if fix:
-            out.append(f"{s.replace('_', ' ')}: eq. 6.2 {fix['feature_D_iod']:.3f} IOD "
-                       f"(untransformed {floor['feature_D_iod']:.3f}), eq. 6.1 "
-                       f"{fix['image_D']:.3f} ({floor['image_D']:.3f}), valid "
-                       f"{100 * fix['validity_pass']:.0f}%")
-    return out
+    ps = r["per_state"]
+    states = [s for s in r["states"] if "fix" in ps[s]]
+    if not states:
+        return []
+    pair = lambda key, fmt: ", ".join(f"{s.replace('_', ' ')} {ps[s]['fix'][key]:{fmt}}/"
+                                      f"{ps[s]['none'][key]:{fmt}}" for s in states)
+    return [f"eq. 6.2 feature distance (IOD, fix/untransformed): {pair('feature_D_iod', '.3f')}",
+            f"eq. 6.1 regional 1-SSIM (fix/untransformed): {pair('image_D', '.2f')}",
+            "geometric validity (fix): " + ", ".join(
+                f"{s.replace('_', ' ')} {100 * ps[s]['fix']['validity_pass']:.0f}%" for s in states)]
 
 
 def rows(realism: dict | None = None, lipsync: dict | None = None,

@@ -11,6 +11,8 @@ from core.atomic import write_bytes_atomic
 
 COLOURS = {"none": "#999999", "fix": "#1f77b4", "morph": "#ff7f0e", "real": "#2ca02c",
            "animation": "#1f77b4", "rendered": "#9467bd"}
+LABELS = {"real": "real video (detector)", "rendered": "rendered video (detector)",
+          "animation": "animation's feature track"}
 
 
 def _pyplot():
@@ -49,6 +51,7 @@ def per_person_bars(per_person: dict, path: Path, ylabel: str, title: str) -> Pa
     axes[0, 0].legend(fontsize=8, ncol=len(gens))
     axes[-1, 0].set_xlabel("IMM person", fontsize=8)
     fig.suptitle(title, fontsize=11)
+    fig.tight_layout()
     return _save(fig, path)
 
 
@@ -59,12 +62,14 @@ def curves(series: list[tuple[str, dict[str, np.ndarray]]], path: Path, ylabel: 
     fig, axes = plt.subplots(len(series), 1, figsize=(9, 2.3 * len(series)), squeeze=False)
     for ax, (title, signals) in zip(axes[:, 0], series):
         for name, y in signals.items():
-            ax.plot(np.arange(len(y)) / fps, y, label=name, color=COLOURS.get(name), lw=1.4)
+            ax.plot(np.arange(len(y)) / fps, y, label=LABELS.get(name, name), color=COLOURS.get(name),
+                    lw=1.4)
         ax.set_title(title, fontsize=10)
         ax.set_ylabel(ylabel, fontsize=8)
         ax.grid(alpha=0.3)
     axes[0, 0].legend(fontsize=8)
     axes[-1, 0].set_xlabel("time (s)", fontsize=8)
+    fig.tight_layout()
     return _save(fig, path)
 
 

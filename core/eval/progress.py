@@ -1,7 +1,8 @@
 """Progress and cancelling for the long evaluation loops (the Orange idiom of core.render.export).
 
-`progress(fraction, stage)` is called with a fraction in [0, 1] and a short text; `cancelled()`
-returning True stops the run at the next step with `EvalCancelled`. Either may be None.
+`progress(fraction)` is called with a fraction in [0, 1]; `cancelled()` returning True stops the
+run at the next step with `EvalCancelled`; `note(text)` (optional) hears what each step did, for a
+status line. Any of them may be None.
 """
 from __future__ import annotations
 
@@ -9,7 +10,8 @@ from typing import Callable
 
 from core.errors import ShowFaceError
 
-Progress = Callable[[float, str], None]
+Progress = Callable[[float], None]
+Note = Callable[[str], None]
 Cancelled = Callable[[], bool]
 
 
@@ -19,15 +21,13 @@ class EvalCancelled(ShowFaceError):
 
 
 class Steps:
-    """Counts the steps of one run and reports them; `part(lo, hi)` gives a sub-range for a
-    nested run (e.g. `eval all` giving each of its three evaluations a third)."""
+    """Counts the steps of one run and reports them."""
 
     def __init__(self, total: int, progress: Progress | None = None,
-                 cancelled: Cancelled | None = None, lo: float = 0.0, hi: float = 1.0):
+                 cancelled: Cancelled | None = None, note: Note | None = None):
         self.total = max(1, int(total))
         self.done = 0
-        self.progress, self.cancelled = progress, cancelled
-        self.lo, self.hi = lo, hi
+        self.progress, self.cancelled, self.note = progress, cancelled, note
 
     def check(self) -> None:
         if self.cancelled is not None and self.cancelled():
@@ -37,12 +37,30 @@ class Steps:
         """One step done (checks for a cancel first)."""
         self.check()
         self.done = min(self.total, self.done + n)
+        if self.note is not None and stage:
+            self.note(stage)
         if self.progress is not None:
-            self.progress(self.lo + (self.hi - self.lo) * self.done / self.total, stage)
+            self.progress(self.done / self.total)
 
 
 def scaled(progress: Progress | None, lo: float, hi: float) -> Progress | None:
     """A progress callback mapping [0, 1] onto [lo, hi] of `progress`."""
     if progress is None:
         return None
-    return lambda f, stage="": progress(lo + (hi - lo) * f, stage)
+    return lambda f: progress(lo + (hi - lo) * f)
+
+
+def shown_path(path) -> str:
+    """A path as a report shows it: relative to the project's folder where it is near it
+    (../shared/data/imm_face_db, assets/demo/ftf), so a report does not name this machine's
+    folders."""
+    import os
+    from pathlib import Path
+
+    from core.paths import PROJECT_ROOT
+    p = Path(path).resolve()
+    try:
+        rel = os.path.relpath(p, PROJECT_ROOT)
+    except ValueError:
+        return str(path)
+    return rel if not rel.startswith("../..") else str(path)

@@ -25,7 +25,7 @@ from core.errors import ShowFaceError
 from core.eval import flow_transfer
 from core.eval.imaging import RegionFix, align_image, folded_fraction, read_rgb
 from core.eval.measures import feature_distances, geometric_validity, regional_distance
-from core.eval.progress import Steps
+from core.eval.progress import Steps, shown_path
 from core.eval.transfer import STATE_KEYS, STATES
 from core.face import ftf as ftf_mod
 from core.face.align import face_frame, interocular
@@ -142,7 +142,7 @@ def _summary(rows: list[dict], floor_rows: list[dict]) -> dict:
 
 def run_realism(imm_dir: str | Path, *, subjects: int | list[int] | None = None,
                 generators=GENERATORS, states=DEFAULT_STATES, strip_people: int = 2,
-                progress=None, cancelled=None) -> dict:
+                progress=None, cancelled=None, note=None) -> dict:
     """The realism evaluation; returns the numbers (JSON-ready, under "results") and the
     pictures for the report (under "pictures": per (person, state) the base, generated and
     real images)."""
@@ -158,7 +158,8 @@ def run_realism(imm_dir: str | Path, *, subjects: int | list[int] | None = None,
             raise ShowFaceError(f"unknown IMM state {s!r}", hint="use " + ", ".join(STATES))
         codes.append(STATES[s])
     people_ids = choose_subjects(imm_dir, subjects)
-    steps = Steps(len(people_ids) * (1 + len(states) * (1 + len(generators))), progress, cancelled)
+    steps = Steps(len(people_ids) * (1 + len(states) * (1 + len(generators))), progress,
+                  cancelled, note)
     people = {}
     for n in people_ids:
         people[n] = load_person(imm_dir, n, codes)
@@ -223,7 +224,7 @@ def run_realism(imm_dir: str | Path, *, subjects: int | list[int] | None = None,
                   for s in states}
     per_person_image = {s: {g: {str(r["subject"]): r["image_D"] for r in rows[s][g]}
                             for g in rows[s]} for s in states}
-    results = {"data": str(imm_dir), "subjects": people_ids, "states": list(states),
+    results = {"data": shown_path(imm_dir), "subjects": people_ids, "states": list(states),
                "state_codes": dict(zip(states, codes)), "generators": [FLOOR, *generators],
                "learning": "leave-one-out over the chosen subjects",
                "feature_unit": "inter-ocular distance of the target's neutral photo",

@@ -145,3 +145,111 @@ def realism_section(r: dict, strip: bool, prefix: str = "") -> list[str]:
         md += ["Base photo, generated images and the real photo (faces cropped):", "",
                f"![base, generated, real]({prefix}realism_strip.png)", ""]
     return md
+
+
+# --- lip-sync ---------------------------------------------------------------------------------
+def lipsync_section(r: dict, prefix: str = "") -> list[str]:
+    s = r["summary"]
+    md = ["## Lip-sync and speech (thesis §6.2.2, C-1 / C-3)", "",
+          f"GRID speaker, {len(r['test'])} held-out clips ({', '.join(r['test'])}). The speaker's "
+          f"diphone voice was built from {len(r['train'])} other clips "
+          f"({r['voice']['train_seconds']:.1f} s of speech: {r['voice']['summary']}). The base photo is "
+          f"frame {r['base']['frame']} of {r['base']['clip']}, its features from the face detector; "
+          f"FTF library: {r['ftf_files']} FTFs from {r['ftf_library'] or 'none'}. Each transcript "
+          "was rendered as `<talk begin duration>` at the real speech's start and length through "
+          "the render pipeline (MP4), and the mouth opening (inner-lip gap / inter-ocular "
+          "distance) measured per frame by the same dlib landmark detector on the real and the "
+          "rendered frames. *lag* is where the correlation peaks within "
+          f"±{r['max_lag']} frames at {r['fps']} fps (positive: the animation is late).", ""]
+    body = [[c["clip"], c["text"], c["rendered"]["r0"], c["rendered"]["lag"],
+             c["rendered"]["r_at_lag"], c["features"]["r0"], c["real_mean_opening_iod"],
+             c["rendered_mean_opening_iod"], c["cepstral_diphone"], c["cepstral_espeak"]]
+            for c in r["clips"]]
+    body.append(["**mean**", "", s["correlation"], f"{s['lag_frames']:+.1f}", s["correlation_at_lag"],
+                 s["features_correlation"], "", "", s["cepstral_diphone"], s["cepstral_espeak"]])
+    md += table(["clip", "text", "r (rendered)", "lag", "r at lag", "r (feature track)",
+                 "real opening", "rendered opening", "cepstral: diphone", "cepstral: eSpeak"], body)
+    md += ["*r (feature track)* correlates the real mouth with the animation's own target "
+           "features (`--features-out`), without the detector on the rendered side. The cepstral "
+           "distance (core.speech.mfcc: MFCC + DTW, 16 kHz, silences trimmed) compares each "
+           "voice's rendering of the sentence with the real recording; lower is closer.", "",
+           f"![mouth opening per frame]({prefix}lipsync_mouth.png)", ""]
+    return md
+
+
+def write_lipsync(out: str | Path, run: dict) -> Path:
+    folder = out_folder(out)
+    r = run["results"]
+    plots.curves(run["series"], folder / "lipsync_mouth.png", "opening (IOD)", r["fps"])
+    md = header("ShowFace lip-sync report") + lipsync_section(r)
+    crit, rows = criteria_section(lipsync=r)
+    md += crit + ["## Data", "", GRID_CITATION, ""]
+    write_text_atomic(folder / "report.md", "\n".join(md))
+    write_json(folder / "report.json", {"lipsync": r, "criteria": rows})
+    return folder
+
+
+# --- timeliness -------------------------------------------------------------------------------
+def timeliness_section(r: dict, prefix: str = "") -> list[str]:
+    m, rt = r["machine"], r["render"]
+    md = ["## Timeliness (thesis §6.1.3.1, §6.2.5; C-4, C-8)", "",
+          f"Machine: {m['cpu']} ({m['mhz']} MHz), {m['physical_cores']} physical cores / "
+          f"{m['logical_cpus']} logical ({m['usable_cpus']} usable), {m['memory_gib']} GiB; "
+          f"{m['os']}; Python {m['python']}, numpy {m['numpy']}, OpenCV {m['opencv']}, "
+          f"PyAV {m['pyav']}.", "",
+          "Frames of *new* face states (viseme, expression and head-turn weights all varying, so "
+          "no frame cache helps) on the demo character, after a warm-up over the key states. The "
+          "thesis reports 150 ms a frame (about 6 fps) on a 1 GHz PC.", ""]
+    body = []
+    for g, by in r["frames"].items():
+        for size, d in by.items():
+            body.append([g, f"{d['width']}x{d['height']}", d["fps"], d["ms_per_frame"], d["setup_s"]])
+    md += table(["generator", "frame", "fps", "ms / frame", "setup (s)"], body)
+    md += [f"Real-time factor of a whole render ({rt['story']}, {rt['width']}x{rt['height']}, "
+           f"{rt['fps']} fps, MP4 with sound): **{rt['real_time_factor']:.2f}** "
+           f"({rt['wall_s']:.2f} s of work for {rt['duration_s']:.2f} s of animation; below 1 is "
+           "faster than real time).", "",
+           f"![frames per second]({prefix}timeliness_fps.png)", ""]
+    return md
+
+
+def write_timeliness(out: str | Path, run: dict) -> Path:
+    folder = out_folder(out)
+    r = run["results"]
+    _fps_plot(r, folder)
+    md = header("ShowFace timeliness report") + timeliness_section(r)
+    crit, rows = criteria_section(timeliness=r)
+    write_text_atomic(folder / "report.md", "\n".join(md + crit))
+    write_json(folder / "report.json", {"timeliness": r, "criteria": rows})
+    return folder
+
+
+def _fps_plot(r: dict, folder: Path) -> None:
+    plots.bars({f"{g} {s}": v for g, by in r["fps"].items() for s, v in by.items()},
+               folder / "timeliness_fps.png", "frames per second",
+               f"New frames per second on {r['machine']['cpu']}")
+
+
+# --- all three --------------------------------------------------------------------------------
+def write_all(out: str | Path, realism: dict, lipsync: dict, timeliness: dict) -> Path:
+    """One folder: the three reports' pictures, one report.md with every section and the
+    combined criteria table, one report.json."""
+    folder = out_folder(out)
+    rr, lr, tr = realism["results"], lipsync["results"], timeliness["results"]
+    gens = [g for g in rr["generators"] if g != "none"]
+    plots.per_person_bars(rr["per_person_feature_D"], folder / "realism_feature_per_person.png",
+                          "eq. 6.2 (IOD)", "Feature distance to the real photo, per person")
+    plots.per_person_bars(rr["per_person_image_D"], folder / "realism_image_per_person.png",
+                          "eq. 6.1 (1 - SSIM)", "Regional image distance to the real photo")
+    if realism["pictures"]:
+        plots.strip(_strip_rows(realism["pictures"], gens), folder / "realism_strip.png")
+    plots.curves(lipsync["series"], folder / "lipsync_mouth.png", "opening (IOD)", lr["fps"])
+    _fps_plot(tr, folder)
+    crit, rows = criteria_section(rr, lr, tr)
+    md = header("ShowFace evaluation report (thesis chapter 6, measured)")
+    md += crit + realism_section(rr, bool(realism["pictures"])) + lipsync_section(lr)
+    md += timeliness_section(tr) + ["## Data", "", IMM_CITATION, "", GRID_CITATION, ""]
+    write_text_atomic(folder / "report.md", "\n".join(md))
+    write_json(folder / "report.json", {"realism": rr, "lipsync": lr, "timeliness": tr,
+                                        "criteria": rows})
+    return folder
