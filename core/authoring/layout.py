@@ -76,9 +76,10 @@ class Layout:
     groups: list[Group]
     sections: list[Section]
     lanes: list[Lane]
-    duration_ms: float
+    duration_ms: float      # of what is drawn (a waiting story shown past its decision)
     fps: float
     pending: dict | None
+    played_ms: float = 0.0  # how long it plays with the events as set
 
     def block(self, block_id: str) -> Block | None:
         return next((b for b in self.blocks if b.id == block_id), None)
@@ -222,7 +223,7 @@ def layout(doc: m.Document, events=None, timing=None) -> Layout:
 
     duration = timeline.duration_ms
     groups, sections = _groups(spans, branch_paths, duration)
-    return Layout(blocks, groups, sections, lanes, duration, real.fps, real.pending)
+    return Layout(blocks, groups, sections, lanes, duration, real.fps, real.pending, real.duration_ms)
 
 
 def _groups(spans, branch_paths, duration):

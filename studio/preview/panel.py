@@ -32,15 +32,13 @@ class PreviewPanel(QWidget):
     def __init__(self, session, parent=None):
         super().__init__(parent)
         self.session = session
-        self.player = session.player
-        self.slicer = PreviewSlicer(lambda: self.session.player, self)
+        self.slicer = PreviewSlicer(lambda: self.player, self)
         self.slicer.ready.connect(self._show_still)
         self.slicer.failed.connect(session.tell)
         self.bridge = _PlayerBridge(self)
         self.bridge.frame.connect(self._show_played, Qt.ConnectionType.QueuedConnection)
         self.bridge.ended.connect(self._ended, Qt.ConnectionType.QueuedConnection)
-        self.player.on_frame(lambda f: self.bridge.frame.emit(f.index, f.t_ms, f.image))
-        self.player.on_end(self.bridge.ended.emit)
+        self._hooked = None
         self.shown_t: float | None = None
         self.shown_image = None
         self.played_frames = 0
@@ -82,7 +80,8 @@ class PreviewPanel(QWidget):
         layout.addLayout(transport)
         layout.addLayout(self.events_row)
         layout.addWidget(self.notice)
-        note = self.player.sound_note
+        from core.sound import sound_available
+        note = sound_available()[1]
         self.notice.setText(f"🔇 {note}. Playing on silently." if note else "")
         self.notice.setVisible(bool(note))
         session.changed.connect(self._story_changed)
@@ -92,12 +91,22 @@ class PreviewPanel(QWidget):
 
     # ---- state ---------------------------------------------------------------------------
     @property
+    def player(self):
+        """The session's Player (made on first use), its callbacks hooked to this panel."""
+        player = self.session.player
+        if self._hooked is not player:
+            player.on_frame(lambda f: self.bridge.frame.emit(f.index, f.t_ms, f.image))
+            player.on_end(self.bridge.ended.emit)
+            self._hooked = player
+        return player
+
+    @property
     def playing(self) -> bool:
-        return self.player.state == "playing"
+        return self.session.has_player and self.player.state == "playing"
 
     def _story_changed(self) -> None:
         try:
-            duration = self.player.duration_ms
+            duration = self.session.duration_ms
         except Exception:  # noqa: BLE001
             duration = 0.0
         self.slider.blockSignals(True)
@@ -106,8 +115,20 @@ class PreviewPanel(QWidget):
         self.slider.blockSignals(False)
         self._update_events()
         self._label()
-        if not self.playing:
+        if not self.session.has_player:
+            self._show_base()
+        elif not self.playing:
             self.slicer.request(self.session.time_ms, self.session.doc.revision)
+
+    def _show_base(self) -> None:
+        """Until the first frame is asked for: the character's photo (what the face starts from)."""
+        try:
+            image = self.session.character.image
+        except Exception:  # noqa: BLE001 - no character: an empty preview
+            return
+        pix = QPixmap.fromImage(rgb_to_qimage(image))
+        self.image.setPixmap(pix.scaled(self.image.size(), Qt.AspectRatioMode.KeepAspectRatio,
+                                        Qt.TransformationMode.SmoothTransformation))
 
     def _update_events(self) -> None:
         choices = self.session.event_choices()
@@ -138,7 +159,7 @@ class PreviewPanel(QWidget):
         fps = self.session.fps
         t = self.session.time_ms
         try:
-            total = self.player.duration_ms / 1000.0
+            total = self.session.duration_ms / 1000.0
         except Exception:  # noqa: BLE001
             total = 0.0
         pending = self.session.layout().pending
@@ -191,7 +212,7 @@ class PreviewPanel(QWidget):
         sel = self.session.selection
         if isinstance(sel, (Block, Group)) and sel.end_ms > sel.start_ms:
             return sel.start_ms, sel.end_ms
-        return 0.0, self.player.duration_ms
+        return 0.0, self.session.duration_ms
 
     def scrub(self, t_ms: float) -> None:
         if self.playing:
@@ -205,7 +226,7 @@ class PreviewPanel(QWidget):
         k = round(here) if on_frame else (math.floor(here) if frames > 0 else math.ceil(here))
         t = (k + frames) * 1000.0 / fps     # the next (or previous) frame instant
         self.pause()
-        self.session.set_time(max(0.0, min(t, self.player.duration_ms)))
+        self.session.set_time(max(0.0, min(t, self.session.duration_ms)))
 
     def toggle_play(self) -> None:
         if self.playing:
@@ -231,7 +252,8 @@ class PreviewPanel(QWidget):
         self.slicer.request(self.session.time_ms, self.session.doc.revision)
 
     def stop(self) -> None:
-        self.player.stop()
+        if self.session.has_player:
+            self.player.stop()
         self.play_button.setText("▶ Play")
         self.session.set_time(0.0)
 
@@ -241,11 +263,12 @@ class PreviewPanel(QWidget):
             self.player.play()
             return
         self.play_button.setText("▶ Play")
-        self.session.set_time(self.player.duration_ms)
+        self.session.set_time(self.session.duration_ms)
 
     def fire(self, name: str, value: str) -> None:
         self.session.set_event(name, value)
 
     def shutdown(self) -> None:
-        self.player.stop()
+        if self.session.has_player:
+            self.session.player.stop()
         self.slicer.shutdown()

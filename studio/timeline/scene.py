@@ -94,7 +94,7 @@ class TimelineScene(QGraphicsScene):
 
     def _speech_track(self):
         try:
-            return self.session.player.program.track
+            return self.session.speech_track()
         except Exception:  # noqa: BLE001 - no sound track yet: blocks without a waveform
             return None
 

@@ -1,8 +1,9 @@
 """The open story shared by the timeline, the properties panel, the XML view and the preview.
 
 Holds the Document, the event log the user has set, the playhead time, the selection and one
-core Player (its talk timing lays the timeline out, so blocks last exactly as long as the sound
-that plays). Edits go through `push`: the command is tried first with nobody listening, so an
+core Player, made on first use (building its generator takes about a second). The timeline is
+laid out with the same talk timing the player plays (one UtteranceCache per character voice,
+shared in the process), so blocks last exactly as long as the sound that plays. Edits go through `push`: the command is tried first with nobody listening, so an
 edit that would leave a story that cannot be resolved is refused with a message and never
 reaches the undo stack.
 """
@@ -19,6 +20,17 @@ from core.fml import model as m
 from core.fml import parse, resolve, save
 
 EMPTY_STORY = "<fml><model><param name=\"fps\" val=\"25\"/></model><story/></fml>"
+_SHARED: dict[str, tuple] = {}     # character name -> (Character, UtteranceCache)
+
+
+def shared_character(name: str = "demo"):
+    """A bundled character and its speech cache, loaded once per process."""
+    if name not in _SHARED:
+        from core.character import load_character
+        from core.render.speech_track import UtteranceCache
+        character = load_character(name)
+        _SHARED[name] = (character, UtteranceCache(character.voice()))
+    return _SHARED[name]
 
 
 class StorySession(QObject):
@@ -27,6 +39,7 @@ class StorySession(QObject):
     events_changed = Signal()
     selection_changed = Signal(object)  # a Block, a Group or None
     time_changed = Signal(float)       # the playhead, ms
+    player_created = Signal(object)    # the core Player, once
     message = Signal(str)              # an error or notice for the user
 
     def __init__(self, window=None, character=None, size: int = 512):
@@ -34,6 +47,7 @@ class StorySession(QObject):
         self.window = window
         self.size = size
         self._character = character
+        self._utterances = None
         self._player = None
         self.stack = CommandStack()    # used only without a main window (scripts, tests)
         self.doc: m.Document = parse(EMPTY_STORY)
@@ -49,21 +63,38 @@ class StorySession(QObject):
     @property
     def character(self):
         if self._character is None:
-            from core.character import load_character
-            self._character = load_character("demo")
+            self._character, self._utterances = shared_character("demo")
         return self._character
+
+    @property
+    def utterances(self):
+        if self._utterances is None:
+            character = self.character
+            if self._utterances is None:
+                from core.render.speech_track import UtteranceCache
+                self._utterances = UtteranceCache(character.voice())
+        return self._utterances
+
+    @property
+    def timing(self):
+        return self.utterances
+
+    @property
+    def has_player(self) -> bool:
+        return self._player is not None
 
     @property
     def player(self):
         if self._player is None:
             from core.render.player import Player
-            self._player = Player(self.character, size=self.size)
-            self._player.load(self.doc, events=None)
+            player = Player(self.character, size=self.size)
+            player.utterances = self.utterances       # one speech cache with the timeline's
+            player.load(self.doc)
+            for name, value, at in self.events:
+                player.set_event(name, value, at)
+            self._player = player
+            self.player_created.emit(player)
         return self._player
-
-    @property
-    def timing(self):
-        return self.player.utterances
 
     def shutdown(self) -> None:
         if self._player is not None:
@@ -76,7 +107,8 @@ class StorySession(QObject):
         self.events, self.selection, self.loop_range, self.time_ms = [], None, None, 0.0
         self._layout = None
         self._unsubscribe = doc.subscribe(self._doc_changed)
-        self.player.load(doc)
+        if self._player is not None:
+            self._player.load(doc)
         self.document_replaced.emit()
         self.changed.emit()
 
@@ -102,9 +134,23 @@ class StorySession(QObject):
             self._layout = (key, layout(self.doc, self.events, self.timing))
         return self._layout[1]
 
+    def speech_track(self):
+        """The story's speech as it plays (the waveform and visemes under the talk blocks)."""
+        key = (id(self.doc), self.doc.revision, tuple(self.events))
+        if getattr(self, "_track", (None,))[0] != key:
+            from core.render.speech_track import SpeechTrack
+            timeline = resolve(self.doc, events=self.events, timing=self.timing)
+            self._track = (key, SpeechTrack(timeline, self.utterances, int(round(timeline.fps))))
+        return self._track[1]
+
     @property
     def fps(self) -> float:
         return self.layout().fps
+
+    @property
+    def duration_ms(self) -> float:
+        """How long the story plays with the events set (up to where it waits)."""
+        return self.layout().played_ms
 
     # ---- edits ------------------------------------------------------------------------------------
     def check(self, command: Command) -> None:
@@ -144,15 +190,19 @@ class StorySession(QObject):
 
     # ---- events, time, selection ---------------------------------------------------------------
     def set_event(self, name: str, value, at_ms: float | None = None) -> None:
-        at = float(self.player.position_ms if self.player.state == "playing" else self.time_ms) \
-            if at_ms is None else float(at_ms)
-        self.player.set_event(name, value, at)
+        playing = self._player is not None and self._player.state == "playing"
+        at = (self._player.position_ms if playing else self.time_ms) if at_ms is None else float(at_ms)
+        if self._player is not None:
+            self._player.set_event(name, value, at)
+        else:
+            resolve(self.doc, events=self.events + [(str(name), str(value), at)], timing=self.timing)
         self.events.append((str(name), str(value), at))
         self.events_changed.emit()
 
     def clear_events(self) -> None:
         self.events = []
-        self.player.load(self.doc)
+        if self._player is not None:
+            self._player.load(self.doc)
         self.events_changed.emit()
 
     def set_time(self, t_ms: float) -> None:
