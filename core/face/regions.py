@@ -100,11 +100,13 @@ def face_frame(features: FaceFeatures) -> FaceFrame:
                         (("RightBrowTop", "RightBrowBottom"), ("LeftBrowTop", "LeftBrowBottom"))):
         r, l = _centre(features, *right), _centre(features, *left)
         if r is not None and l is not None and np.linalg.norm(l - r) > 1e-6:
-            iod = float(np.linalg.norm(l - r))
+            dist = float(np.linalg.norm(l - r))
+            axis = (l - r) / dist
             origin = (r + l) / 2
-            if right[0].endswith("BrowTop"):
-                origin = origin + np.array([0.0, 0.35 * iod])
-            return FaceFrame(origin, (l - r) / iod, iod)
+            if right[0].endswith("BrowTop"):  # brows sit wider apart than the eyes, and above
+                dist /= 1.15
+                origin = origin + 0.28 * dist * np.array([-axis[1], axis[0]])
+            return FaceFrame(origin, axis, dist)
     pts = features.all_points()
     if len(pts) < 3:
         raise ShowFaceError("the features have too few points to find the face",

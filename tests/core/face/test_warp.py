@@ -122,3 +122,19 @@ def test_absent_lines_still_warp(imm):
     assert np.isfinite(mx).all() and _jacobian_det(mx, my).min() > 0
     err = _landing_error(FixWarper(img, base), base, target)
     assert err.mean() < 0.7
+
+
+@pytest.mark.parametrize("subject", ("03", "07"))
+def test_completed_features_warp_without_folds(imm, subject):
+    """With core.face.imm's estimated lines (closed Head, hair, inner lips, brow bottoms)."""
+    from core.face.imm import load_asf
+
+    base = load_asf(sorted(imm.glob(f"{subject}-1*.asf"))[0], estimate=True)
+    smile = load_asf(sorted(imm.glob(f"{subject}-2*.asf"))[0], estimate=True)
+    target = remove_rigid_motion(base, smile)
+    img, _ = imm_pair(imm, _stem(imm, subject, "1"))
+    warper = FixWarper(img, base)
+    mx, my = warper.backward_map(target)
+    assert _jacobian_det(mx, my).min() > 0
+    err = _landing_error(warper, base, target)
+    assert err.mean() < 0.6 and np.percentile(err, 90) < 1.5, (err.mean(), np.percentile(err, 90))
