@@ -66,6 +66,8 @@ class MainWindow(QMainWindow):
         self.autosave_timer.timeout.connect(self.autosave_now)
         self.autosave_timer.start()
         self._attach(self.project)
+        from studio.story_panels import install_story_panels  # story authoring (studio part 2)
+        install_story_panels(self)
         geometry, state = self.settings.value("geometry"), self.settings.value("window_state")
         if geometry is not None:
             self.restoreGeometry(geometry)
@@ -318,7 +320,12 @@ class MainWindow(QMainWindow):
         add(help_menu, "&Keyboard and mouse", "F1", self.show_help)
         toolbar = QToolBar("Marking")
         toolbar.setObjectName("marking_toolbar")
-        toolbar.addActions([undo, redo])
+        # short fixed names in the toolbar (the menu's say what they undo)
+        for text, slot, signal in (("Undo", self.undo_stack.undo, self.undo_stack.canUndoChanged),
+                                   ("Redo", self.undo_stack.redo, self.undo_stack.canRedoChanged)):
+            action = toolbar.addAction(text, slot)
+            action.setEnabled(False)
+            signal.connect(action.setEnabled)
         toolbar.addSeparator()
         toolbar.addActions(self.editor.actions_[:8])
         self.addToolBar(toolbar)
