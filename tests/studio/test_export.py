@@ -5,7 +5,6 @@ import av
 import pytest
 
 from core.fml import load, parse
-from studio.story_panels import install_story_panels
 
 SHORT = """<fml><model><param name="fps" val="25"/><event name="mood" val="-1"/></model><story>
 <act><par><talk>Hello there.</talk><expr type="smile" val="80" duration="900"/></par></act>
@@ -15,7 +14,7 @@ SHORT = """<fml><model><param name="fps" val="25"/><event name="mood" val="-1"/>
 
 @pytest.fixture
 def panels(window):
-    panels = install_story_panels(window)
+    panels = window.story
     panels.session.set_document(parse(SHORT))
     return panels
 

@@ -8,12 +8,11 @@ from PySide6.QtCore import Qt
 
 from core.fml import dumps, parse
 from core.render.player import Player
-from studio.story_panels import install_story_panels
 
 
 @pytest.fixture
 def panels(window):
-    return install_story_panels(window)
+    return window.story
 
 
 def core_frame(session, t_ms, events=None):

@@ -8,13 +8,12 @@ from PySide6.QtCore import Qt
 from core.authoring.layout import MAIN
 from core.fml import dumps, parse, resolve
 from core.fml import model as m
-from studio.story_panels import install_story_panels
 from tests.studio.gui_driving import click, drag
 
 
 @pytest.fixture
 def panels(window):
-    panels = install_story_panels(window)
+    panels = window.story
     window.resizeDocks([panels.timeline_dock], [420], Qt.Orientation.Vertical)
     panels.timeline.view.setMinimumWidth(900)
     return panels

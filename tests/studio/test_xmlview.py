@@ -5,12 +5,11 @@ from __future__ import annotations
 import pytest
 
 from core.fml import dumps, parse
-from studio.story_panels import install_story_panels
 
 
 @pytest.fixture
 def panels(window):
-    return install_story_panels(window)
+    return window.story
 
 
 def labels(panels):
