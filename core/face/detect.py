@@ -61,7 +61,7 @@ def available() -> bool:
 def _as_rgb(image) -> np.ndarray:
     if isinstance(image, (str, Path)):
         import cv2  # noqa: PLC0415
-        bgr = cv2.imread(str(image), cv2.IMREAD_COLOR)
+        bgr = cv2.imread(str(image), cv2.IMREAD_COLOR) if Path(image).is_file() else None
         if bgr is None:
             raise ShowFaceError("cannot read the photo (missing, or not an image)", file=image)
         return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
