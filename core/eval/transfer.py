@@ -99,3 +99,58 @@ def transfer_experiment(imm_dir: str | Path, state: int | str, n_models: int = 1
             "ratio_mean": float(np.mean(e_t / e_u)), "ratio_of_means": float(e_t.mean() / e_u.mean()),
             "error_transformed": float(e_t.mean()), "error_untransformed": float(e_u.mean()),
             "per_target": per_target}
+
+
+def _read_rgb(path: Path) -> np.ndarray:
+    import cv2
+    img = cv2.imread(str(path), cv2.IMREAD_COLOR) if Path(path).is_file() else None
+    if img is None:
+        raise ShowFaceError("cannot read the photo", file=path)
+    return cv2.cvtColor(img, cv2.COLOR_BGR2RGB)
+
+
+def image_transfer_experiment(imm_dir: str | Path, state: int | str,
+                              targets: list[int] | None = None,
+                              subjects: list[int] | None = None) -> dict:
+    """Eq. 6.1 on images: learn on every other person, warp the target's neutral photo with
+    core.face.warp to the transformed features, and compare it region by region (1 - SSIM) with
+    the target's real photo in that state, moved (similarity on the annotated lines) so its
+    face lies on the transformed features. The untransformed error compares the neutral photo
+    with the real one moved onto the neutral features."""
+    import cv2
+    from core.eval.measures import regional_distance
+    from core.face.align import fit_similarity
+    from core.face.imm import imm_path
+    from core.face.warp import warp_image
+    state = STATES.get(state, state) if isinstance(state, str) else state
+    people = subjects or imm_subjects(imm_dir)
+    targets = targets or people[:3]
+    neutral = {p: load_subject(imm_dir, p, 1) for p in people}
+    moved = {p: load_subject(imm_dir, p, state) for p in people}
+
+    def onto(real_img, real_f: FaceFeatures, f: FaceFeatures) -> np.ndarray:
+        a = np.concatenate([real_f.lines[n].points for n in ANNOTATED_LINES])
+        b = np.concatenate([f.lines[n].points for n in ANNOTATED_LINES])
+        s = fit_similarity(a, b)
+        m = np.hstack([s.matrix, [[s.tx], [s.ty]]])
+        h, w = real_img.shape[:2]
+        return cv2.warpAffine(real_img, m, (w, h), flags=cv2.INTER_LINEAR,
+                              borderMode=cv2.BORDER_REFLECT)
+    rows = []
+    for t in targets:
+        pairs = [(neutral[m], moved[m]) for m in people if m != t]
+        f = ftf_mod.learn(pairs, STATE_KEYS[state])
+        pred = ftf_mod.apply(f, neutral[t])
+        base_img = _read_rgb(imm_path(imm_dir, t, 1).with_suffix(".jpg"))
+        real_img = _read_rgb(imm_path(imm_dir, t, state).with_suffix(".jpg"))
+        warped = warp_image(base_img, neutral[t], pred)
+        d_t = regional_distance(warped, onto(real_img, moved[t], pred), pred)
+        d_u = regional_distance(base_img, onto(real_img, moved[t], neutral[t]), neutral[t])
+        rows.append((t, d_t, d_u))
+    return {"state": state, "targets": [r[0] for r in rows],
+            "D_transformed": float(np.mean([r[1]["D"] for r in rows])),
+            "D_untransformed": float(np.mean([r[2]["D"] for r in rows])),
+            "regions_transformed": {k: float(np.mean([r[1]["regions"][k] for r in rows]))
+                                    for k in rows[0][1]["regions"]},
+            "regions_untransformed": {k: float(np.mean([r[2]["regions"][k] for r in rows]))
+                                      for k in rows[0][2]["regions"]}}

@@ -80,3 +80,13 @@ def test_geometric_validity(imm, neutral):
     upside.lines["HighLipTop"].points[:, 1] -= 200
     upside.lines["LowLipBottom"].points[:, 1] -= 200
     assert "nose_bottom_above_mouth" in geometric_validity(upside).failed()
+
+
+@pytest.mark.parametrize("state", ["smile", "turn_left"])
+def test_eq_6_1_prefers_the_transformed_photo(imm, state):
+    """Warped (FIX, learned on the other 19) neutral photos look more like the real ones."""
+    pytest.importorskip("core.face.warp")
+    from core.eval.transfer import image_transfer_experiment
+    r = image_transfer_experiment(imm, state, targets=[1, 8, 15])
+    assert r["D_transformed"] < r["D_untransformed"], r
+    assert r["regions_transformed"]["mouth"] < r["regions_untransformed"]["mouth"], r
