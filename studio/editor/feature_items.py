@@ -13,7 +13,7 @@ from PySide6.QtWidgets import QGraphicsPathItem, QGraphicsScene
 from core.face.features import FeatureLine
 
 COLOURS = {"Brow": "#ffd23f", "Eye": "#3fd7ff", "Nose": "#ff9b3f", "Lip": "#ff4f8b",
-           "Head": "#6cff6c", "Hair": "#c08a5a", "Ear": "#b6ff9e"}
+           "Head": "#6cff6c", "Hair": "#d9a6ff", "Ear": "#b6ff9e"}
 
 
 def colour_of(name: str) -> QColor:
@@ -84,7 +84,8 @@ class FeatureItems:
         every = selected
         for i, (x, y) in enumerate(line.points):
             if i in controls:
-                squares.addRect(QRectF(x - r * 1.3, y - r * 1.3, r * 2.6, r * 2.6))
+                half = r * (1.3 if selected else 0.9)
+                squares.addRect(QRectF(x - half, y - half, 2 * half, 2 * half))
             elif every:
                 dots.addEllipse(QPointF(x, y), r, r)
         self._add(dots, _pen(QColor("black"), 1), QBrush(colour), z=3)

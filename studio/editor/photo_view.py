@@ -46,6 +46,7 @@ class PhotoView(QGraphicsView):
         return float(self.transform().m11()) or 1.0
 
     def zoom(self, factor: float) -> None:
+        self._auto_fit = False
         new = self.scale_factor * factor
         if 0.05 <= new <= 40:
             self.scale(factor, factor)
@@ -53,7 +54,6 @@ class PhotoView(QGraphicsView):
 
     # --- Qt events ---------------------------------------------------------------------------
     def wheelEvent(self, event) -> None:
-        self._auto_fit = False
         self.zoom(1.2 ** (event.angleDelta().y() / 120))
 
     def resizeEvent(self, event) -> None:

@@ -75,8 +75,11 @@ class FtfTester(QWidget):
     def _link_views(a: PhotoView, b: PhotoView) -> None:
         """Zoom and pan the two photos together, so the same spot is compared."""
         def follow(src: PhotoView, dst: PhotoView) -> None:
-            src.zoomed.connect(lambda _s: dst.transform() != src.transform()
-                               and dst.setTransform(src.transform()))
+            def zoomed(_scale: float) -> None:
+                dst._auto_fit = src._auto_fit  # a zoomed pair stays zoomed when resized
+                if dst.transform() != src.transform():
+                    dst.setTransform(src.transform())
+            src.zoomed.connect(zoomed)
             for bar, other in ((src.horizontalScrollBar(), dst.horizontalScrollBar()),
                                (src.verticalScrollBar(), dst.verticalScrollBar())):
                 bar.valueChanged.connect(other.setValue)
