@@ -42,7 +42,9 @@ def run_sinks(program, generator, sinks, *, progress=None, cancelled=None, worke
         s.open(generator.width, generator.height, program.splitter.fps, program.audio.sample_rate)
     done = 0
     try:
-        for frame in StreamMixer(program, generator, workers=workers).frames(cancelled=cancelled):
+        yuv = any(getattr(s, "wants_yuv", False) for s in sinks)
+        mixer = StreamMixer(program, generator, workers=workers, yuv=yuv)
+        for frame in mixer.frames(cancelled=cancelled):
             for s in sinks:
                 s.write(frame)
             done += 1

@@ -3,8 +3,8 @@
 This is the render side's one door to core.face:
 * target features: the character's FTF library (core.face.ftf). Each FTF's displacement on the
   base (eq. 4.10's normalized M) is computed once, so a frame's talking + expression mix
-  (eq. 4.11) is a weighted sum; a head turn on top of a mix goes through core.face.ftf.apply_mix
-  and its perspective calibration (eq. 4.12). States the library lacks (and blinks, roll) fall
+  (eq. 4.11) is a weighted sum; a head turn on top of a mix is calibrated to it (eq. 4.12,
+  core.face.ftf.apply_mix) to first order: once per (turn, state) pair, weighted per frame. States the library lacks (and blinks, roll) fall
   back to MPEG-4 FAP semantics (core.render.face_standin).
 * the warp: core.face.warp.FixWarper, built on the face's region of interest only (the face
   plus a margin; the FIX field is zero at its border, so the rest of the frame is the photo).
@@ -48,6 +48,7 @@ class FaceModel:
             for key, ftf in self.library.items():
                 self._disp[key] = _flat(self._ftf.displacement(ftf, features), features)
         self._semantic: dict[str, np.ndarray] = {}
+        self._calib: dict[tuple[str, str], np.ndarray] = {}
         h, w = image.shape[:2]
         self.roi = face_roi(features, w, h)
         x0, y0, x1, y1 = self.roi
@@ -76,6 +77,19 @@ class FaceModel:
             self._semantic[key] = tgt.all_points() - self._base_points
         return self._semantic[key]
 
+    def _calibration(self, head: str, term: str) -> np.ndarray:
+        """How the head turn's displacement changes when `term` is applied at full amount:
+        core.face.ftf's perspective calibration (eq. 4.12) of the turn to that one state, minus
+        the plain turn. A frame's turn is the plain one plus the amount-weighted sum of these,
+        so the (costly) calibration runs once per pair instead of once per frame."""
+        key = (head, term)
+        if key not in self._calib:
+            lib = self.library
+            turned = self._ftf.apply_mix(self.features, [(lib[term], 1.0)], (lib[head], 1.0))
+            self._calib[key] = (_flat(turned, self.features) - self._base_points
+                                - self._disp[term] - self._disp[head])
+        return self._calib[key]
+
     def target(self, state: FaceState) -> FaceFeatures:
         terms = [(f"viseme:{v}", "viseme", v, w) for v, w in state.visemes.items()
                  if v != "NULL" and w]
@@ -91,20 +105,15 @@ class FaceModel:
         for key, amount in lib_terms:
             pts = pts + amount * self._disp[key]
         head_left = dict(state.head)
-        calibrated = False
         for axis, (pos, neg, deg) in HEAD_KEYS.items():
             angle = head_left.get(axis, 0.0)
             key = pos if angle > 0 else neg
             if not angle or key not in self._disp:
                 continue
-            amount = abs(angle) / deg
-            if lib_terms and not calibrated:  # eq. 4.12: the turn calibrated to the mix
-                mix = [(self.library[k], a) for k, a in lib_terms]
-                turned = self._ftf.apply_mix(self.features, mix, (self.library[key], amount))
-                pts = _flat(turned, self.features) + semantic
-                calibrated = True
-            else:
-                pts = pts + amount * self._disp[key]
+            turn = self._disp[key].copy()
+            for k, a in lib_terms:  # eq. 4.12, to first order in the mix (see _calibration)
+                turn += a * self._calibration(key, k)
+            pts = pts + (abs(angle) / deg) * turn
             head_left.pop(axis)
         out = _unflat(pts, self.features)
         rest = {k: v for k, v in head_left.items() if v}

@@ -20,9 +20,11 @@ def default_workers() -> int:
 
 
 class StreamMixer:
-    def __init__(self, program: Program, generator, *, workers: int | None = None, ahead: int = 8):
+    def __init__(self, program: Program, generator, *, workers: int | None = None, ahead: int = 8,
+                 yuv: bool = False):
         self.program = program
         self.generator = generator
+        self.yuv = yuv  # also give each frame as I420 (converted on the workers, for H.264)
         self.workers = workers or default_workers()
         self.ahead = max(1, ahead)
 
@@ -31,7 +33,8 @@ class StreamMixer:
         t = sp.time_of(index)
         state = sp.state(t)
         return MixedFrame(index, t, state, self.generator.render(state),
-                          self.program.audio.block(index))
+                          self.program.audio.block(index),
+                          self.generator.render_yuv(state) if self.yuv else None)
 
     def frames(self, start: int = 0, stop: int | None = None,
                cancelled: Callable[[], bool] | None = None) -> Iterator[MixedFrame]:

@@ -71,6 +71,7 @@ class MixedFrame:
     state: FaceState
     image: np.ndarray
     block: np.ndarray
+    yuv: np.ndarray | None = None   # the image as I420, made on a worker when a sink wants it
 
 
 @runtime_checkable

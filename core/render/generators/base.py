@@ -45,6 +45,8 @@ class BaseGenerator:
         self.features.size = (w, h)
         self.in_mouth = character.in_mouth_image
         self._cache: OrderedDict = OrderedDict()
+        self._targets: OrderedDict = OrderedDict()
+        self._yuv: dict = {}
         self._lock = threading.Lock()
         self.hits = self.misses = 0
 
@@ -66,7 +68,35 @@ class BaseGenerator:
                 self._cache.popitem(last=False)
         return frame
 
-    def target_features(self, state: FaceState) -> FaceFeatures:  # pragma: no cover - abstract
+    def render_yuv(self, state: FaceState) -> np.ndarray:
+        """The frame as I420 (BT.601, what H.264 takes), converted once per distinct frame."""
+        key = state_key(state)
+        with self._lock:
+            yuv = self._yuv.get(key)
+        if yuv is None:
+            yuv = cv2.cvtColor(np.ascontiguousarray(self.render(state)), cv2.COLOR_RGB2YUV_I420)
+            with self._lock:
+                self._yuv[key] = yuv
+                if len(self._yuv) > self.cache_size:
+                    self._yuv.pop(next(iter(self._yuv)))
+        return yuv
+
+    def target_features(self, state: FaceState) -> FaceFeatures:
+        """The frame's features in output pixels (cached like the frames; do not modify)."""
+        key = state_key(state)
+        with self._lock:
+            feats = self._targets.get(key)
+            if feats is not None:
+                self._targets.move_to_end(key)
+                return feats
+        feats = self._target(state)
+        with self._lock:
+            self._targets[key] = feats
+            if len(self._targets) > 4 * self.cache_size:
+                self._targets.popitem(last=False)
+        return feats
+
+    def _target(self, state: FaceState) -> FaceFeatures:  # pragma: no cover - abstract
         raise NotImplementedError
 
     def _render(self, state: FaceState) -> np.ndarray:  # pragma: no cover - abstract

@@ -21,8 +21,8 @@ class FixGenerator(BaseGenerator):
         super().__init__(character, size)
         self.model = FaceModel(character, self.image, self.features)
 
-    def target_features(self, state: FaceState) -> FaceFeatures:
+    def _target(self, state: FaceState) -> FaceFeatures:
         return self.model.target(state)
 
     def _render(self, state: FaceState) -> np.ndarray:
-        return self.model.render(self.model.target(state))
+        return self.model.render(self.target_features(state))

@@ -15,6 +15,7 @@ from core.render.sinks.filesink import AtomicFileSink
 
 
 class Mp4Sink(AtomicFileSink):
+    wants_yuv = True  # the mixer converts frames to I420 on its workers, off this thread
     def __init__(self, path: str | Path, *, preset: str = "ultrafast", crf: int = 20,
                  audio_bitrate: int = 96000):
         super().__init__(path)
@@ -33,6 +34,7 @@ class Mp4Sink(AtomicFileSink):
         a = self.container.add_stream("aac", rate=int(sample_rate))
         a.layout = "mono"
         a.bit_rate = self.audio_bitrate
+        a.options = {"aac_coder": "fast"}  # 4x faster than the default search, fine for speech
         self.video, self.audio = v, a
         self.sample_rate = int(sample_rate)
         self._samples = 0
@@ -40,7 +42,10 @@ class Mp4Sink(AtomicFileSink):
 
     def write(self, frame: MixedFrame) -> None:
         av = self._av
-        vf = av.VideoFrame.from_ndarray(np.ascontiguousarray(frame.image), format="rgb24")
+        if frame.yuv is not None:
+            vf = av.VideoFrame.from_ndarray(frame.yuv, format="yuv420p")
+        else:
+            vf = av.VideoFrame.from_ndarray(np.ascontiguousarray(frame.image), format="rgb24")
         vf.pts = frame.index
         self.container.mux(self.video.encode(vf))
         if len(frame.block):
