@@ -9,7 +9,7 @@
   the word in proportion to eSpeak's own durations); dlib's landmarks on that frame against the
   clip's silent first frame -> the visemes (thesis Table 4-1) those phonemes map to.
 * The rest (the other expressions, head pitch, and any viseme with too few GRID samples) comes
-  from the FAP semantics of core.render.face_standin, applied to the GRID neutral face; each such
+  from the FAP semantics of core.render.fap_semantics, applied to the GRID neutral face; each such
   file says so in its "derived" field.
 """
 from __future__ import annotations
@@ -139,7 +139,7 @@ def grid_viseme_pairs(grid: Path, voice, detect) -> dict[str, list]:
 # ---- derived from FAP semantics --------------------------------------------------------------
 def derived(neutral: FaceFeatures, kind: str, name: str, state: str):
     from core.face.ftf import learn_pair
-    from core.render.face_standin import FaceFrame, target_features
+    from core.render.fap_semantics import FaceFrame, target_features
     frame = FaceFrame(neutral)
     vis = {name: 1.0} if kind == "viseme" else {}
     expr = {name: 1.0} if kind == "expr" else {}

@@ -5,19 +5,21 @@ This is the render side's one door to core.face:
   base (eq. 4.10's normalized M) is computed once, so a frame's talking + expression mix
   (eq. 4.11) is a weighted sum; a head turn on top of a mix is calibrated to it (eq. 4.12,
   core.face.ftf.apply_mix) to first order: once per (turn, state) pair, weighted per frame. States the library lacks (and blinks, roll) fall
-  back to MPEG-4 FAP semantics (core.render.face_standin).
+  back to MPEG-4 FAP semantics (core.render.fap_semantics).
 * the warp: core.face.warp.FixWarper, built on the face's region of interest only (the face
   plus a margin; the FIX field is zero at its border, so the rest of the frame is the photo).
 * newly visible areas: core.face.newareas fills an opened mouth (when the photo's is closed).
-While core.face is not importable, the stand-in warp (core.render.face_standin) is used.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from core.face import ftf as ftf_module
 from core.face.features import FaceFeatures
+from core.face.newareas import fill_mouth
+from core.face.warp import FixWarper
 from core.fml.state import FaceState
-from core.render import face_standin, parts
+from core.render import fap_semantics
 
 HEAD_KEYS = {"yaw": ("head:yaw+30", "head:yaw-30", 30.0),
              "pitch": ("head:pitch+20", "head:pitch-20", 20.0)}
@@ -38,15 +40,12 @@ class FaceModel:
         self.character = character
         self.image = image
         self.features = features
-        self.frame = face_standin.FaceFrame(features)
+        self.frame = fap_semantics.FaceFrame(features)
         self.in_mouth = character.in_mouth_image
-        self._ftf = parts._module("core.face.ftf")
-        warp = parts._module("core.face.warp")
+        self._ftf = ftf_module
         self.library = library if library is not None else _load_library(character, features)
-        self._disp = {}
-        if self._ftf is not None:
-            for key, ftf in self.library.items():
-                self._disp[key] = _flat(self._ftf.displacement(ftf, features), features)
+        self._disp = {key: _flat(ftf_module.displacement(ftf, features), features)
+                      for key, ftf in self.library.items()}
         self._semantic: dict[str, np.ndarray] = {}
         self._calib: dict[tuple[str, str], np.ndarray] = {}
         h, w = image.shape[:2]
@@ -55,13 +54,8 @@ class FaceModel:
         crop = np.ascontiguousarray(image[y0:y1, x0:x1])
         local = features.transformed(lambda p: p - np.array([x0, y0]))
         self._base_points = features.all_points()
-        if warp is not None:
-            step = max(4, int(round(0.12 * self.frame.es)))  # a few cells across an eye
-            self._warper = warp.FixWarper(crop, local, grid_step=step)
-            self._real_warp = True
-        else:
-            self._warper = face_standin.CoarseWarper(crop, local, face_standin.FaceFrame(local))
-            self._real_warp = False
+        step = max(4, int(round(0.12 * self.frame.es)))  # a few cells across an eye
+        self._warper = FixWarper(crop, local, grid_step=step)
         # a base photo with the lips apart already shows its own mouth: the warp stretches it
         self._fill = mouth_opening(features) < 0.02 * self.frame.es
 
@@ -73,7 +67,7 @@ class FaceModel:
         if key not in self._semantic:
             vis = {name: 1.0} if kind == "viseme" else {}
             expr = {name: 1.0} if kind == "expr" else {}
-            tgt = face_standin.target_features(self.features, self.frame, vis, expr, {}, {})
+            tgt = fap_semantics.target_features(self.features, self.frame, vis, expr, {}, {})
             self._semantic[key] = tgt.all_points() - self._base_points
         return self._semantic[key]
 
@@ -118,29 +112,20 @@ class FaceModel:
         out = _unflat(pts, self.features)
         rest = {k: v for k, v in head_left.items() if v}
         if rest or state.faps:
-            out = face_standin.target_features(out, self.frame, {}, {}, rest, state.faps)
+            out = fap_semantics.target_features(out, self.frame, {}, {}, rest, state.faps)
         return out
 
     # ---- the frame ----------------------------------------------------------------------
     def render(self, target: FaceFeatures) -> np.ndarray:
         x0, y0, x1, y1 = self.roi
         local = target.transformed(lambda p: p - np.array([x0, y0]))
-        if self._real_warp:
-            patch = self._warper.warp(local)
-        else:
-            patch = self._warper.warp(self._warper_base(), local.all_points())
+        patch = self._warper.warp(local)
         out = self.image.copy()
         out[y0:y1, x0:x1] = patch
         if not self._fill or mouth_opening(target) < 1.0:
             return out
-        newareas = parts._module("core.face.newareas")
-        if newareas is not None:  # the in-mouth image (the character's or the generic one)
-            return newareas.fill_mouth(out, target, self.in_mouth)
-        return face_standin.fill_mouth(out, target, self.in_mouth)
-
-    def _warper_base(self) -> np.ndarray:
-        x0, y0 = self.roi[:2]
-        return self._base_points - np.array([x0, y0])
+        # the in-mouth image: the character's own, or core.face's generic one
+        return fill_mouth(out, target, self.in_mouth)
 
 
 def _flat(f: FaceFeatures, like: FaceFeatures) -> np.ndarray:
@@ -183,6 +168,6 @@ def mouth_opening(features: FaceFeatures) -> float:
     if top is None or bottom is None:
         return 0.0
     x = float(np.median(np.concatenate([top.points[:, 0], bottom.points[:, 0]])))
-    t = np.interp(x, *face_standin._sorted_xy(top.points))
-    b = np.interp(x, *face_standin._sorted_xy(bottom.points))
+    t = np.interp(x, *fap_semantics._sorted_xy(top.points))
+    b = np.interp(x, *fap_semantics._sorted_xy(bottom.points))
     return float(max(0.0, b - t))

@@ -6,21 +6,14 @@ phoneme times scaled with it, so the mouth follows the sound that is actually pl
 """
 from __future__ import annotations
 
-import bisect
 import threading
 from dataclasses import dataclass
 
 import numpy as np
 
 from core.render import parts
-from core.speech.types import Utterance
-
-
-@dataclass(frozen=True)
-class VisemeSpan:
-    viseme: str
-    start_ms: float
-    end_ms: float
+from core.speech.lipsync import viseme_track
+from core.speech.types import Phoneme, Utterance
 
 
 @dataclass
@@ -29,7 +22,6 @@ class PlacedTalk:
     start_ms: float
     end_ms: float
     path: str
-    visemes: list[VisemeSpan]
     phonemes: list[tuple[str, float, float]]   # (eSpeak symbol, start, end) on the story clock
 
 
@@ -59,10 +51,6 @@ def _talk_moves(timeline):
 
 
 class SpeechTrack:
-    # blend neighbouring visemes over this much either side of a phoneme boundary (DESIGN:
-    # "blend them smoothly rather than cutting")
-    blend_ms = 40.0
-
     def __init__(self, timeline, utterances: UtteranceCache, fps: int = 25,
                  sample_rate: int | None = None, length_ms: float | None = None):
         self.fps = int(fps)
@@ -76,7 +64,6 @@ class SpeechTrack:
         self.audio = np.zeros(int(np.ceil(total_ms * self.sample_rate / 1000.0)) + 1, np.float32)
         for move, utt in placed:
             self._place(move, utt)
-        self._starts = [t.start_ms for t in self.talks]
         self._frames = self._frame_table()
 
     def _place(self, move, utt: Utterance) -> None:
@@ -95,26 +82,23 @@ class SpeechTrack:
             self.audio[a:a + n] += audio[:n]
         phonemes = [(p.symbol, move.start_ms + p.start_ms * scale, move.start_ms + p.end_ms * scale)
                     for p in utt.phonemes]
-        spans = [VisemeSpan(parts.phoneme_viseme(sym), a, b) for sym, a, b in phonemes]
         self.talks.append(PlacedTalk(move.text or "", float(move.start_ms), float(move.end_ms),
-                                     getattr(move, "path", ""), spans, phonemes))
+                                     getattr(move, "path", ""), phonemes))
         self.talks.sort(key=lambda t: t.start_ms)
 
-    def _frame_table(self):
+    def _frame_table(self) -> list[dict[str, float]]:
         """Per-frame viseme weights from core.speech.lipsync (placed by the phoneme times with
-        the rounding carried forward, tweened at the boundaries), one table per talk on the
-        story's frame grid; None when lipsync is not there."""
-        lipsync = parts._module("core.speech.lipsync")
-        if lipsync is None or not self.talks:
-            return None
-        from core.speech.types import Phoneme
+        the rounding of eq. 6.4-6.5 carried forward, cross-faded at the boundaries), each talk
+        on the story's frame grid; overlapping talks add up."""
+        if not self.talks:
+            return []
         n = int(np.ceil(len(self.audio) * self.fps / self.sample_rate)) + 1
         table: list[dict[str, float]] = [{} for _ in range(n)]
         for talk in self.talks:
             # the talk's phonemes on the story's clock, silence before it
             phs = [Phoneme("_", 0.0, talk.start_ms)] if talk.start_ms > 0 else []
             phs += [Phoneme(sym, a, b) for sym, a, b in talk.phonemes]
-            track = lipsync.viseme_track(phs, talk.end_ms, self.fps, n_frames=min(
+            track = viseme_track(phs, talk.end_ms, self.fps, n_frames=min(
                 n, int(np.ceil(talk.end_ms * self.fps / 1000.0))))
             first = int(talk.start_ms * self.fps / 1000.0)
             for k in range(first, track.n_frames):
@@ -124,40 +108,12 @@ class SpeechTrack:
         return table
 
     def visemes_at(self, t_ms: float) -> dict[str, float]:
-        """Viseme weights at t: the current phoneme's viseme, cross-faded into its neighbours
-        near the boundaries; {} outside every talk."""
-        if self._frames is not None:
-            k = int(np.floor(t_ms * self.fps / 1000.0 + 1e-9))
-            return dict(self._frames[k]) if 0 <= k < len(self._frames) else {}
-        out: dict[str, float] = {}
-        i = bisect.bisect_right(self._starts, t_ms)
-        for talk in self.talks[max(0, i - 4):i]:
-            if not (talk.start_ms <= t_ms < talk.end_ms) or not talk.visemes:
-                continue
-            for name, w in _blend(talk.visemes, t_ms, self.blend_ms).items():
-                out[name] = min(1.0, out.get(name, 0.0) + w)
-        return out
+        """Viseme weights of the frame that shows time t; {} outside every talk."""
+        k = int(np.floor(t_ms * self.fps / 1000.0 + 1e-9))
+        return dict(self._frames[k]) if 0 <= k < len(self._frames) else {}
 
     def mouth_energy(self, fps: int, count: int) -> np.ndarray:
         """RMS of each frame's audio block (for lip-sync checks)."""
         from core.render.audio_kernel import block_bounds
         return np.array([np.sqrt(np.mean(self.audio[a:b] ** 2)) if b > a else 0.0
                          for a, b in (block_bounds(i, fps, self.sample_rate) for i in range(count))])
-
-
-def _blend(spans: list[VisemeSpan], t: float, tau: float) -> dict[str, float]:
-    starts = [s.start_ms for s in spans]
-    k = max(0, bisect.bisect_right(starts, t) - 1)
-    cur = spans[k]
-    weights = {cur.viseme: 1.0}
-    # the nearer boundary, and the neighbour across it
-    if k + 1 < len(spans) and spans[k + 1].start_ms - t < tau:
-        nxt, b = spans[k + 1], spans[k + 1].start_ms
-    elif k > 0 and t - cur.start_ms < tau:
-        nxt, b = spans[k - 1], cur.start_ms
-    else:
-        nxt = None
-    if nxt is not None and nxt.viseme != cur.viseme:
-        share = 0.5 * (1.0 - abs(t - b) / tau)  # 0.5 at the boundary, 0 at tau from it
-        weights = {cur.viseme: 1.0 - share, nxt.viseme: share}
-    return {k: v for k, v in weights.items() if k != "NULL" and v > 0}

@@ -33,19 +33,22 @@ def test_thesis_story_to_mp4_reads_back(assets, demo, mp4, tmp_path, name, event
     assert len({f.tobytes() for f in frames}) > 3   # and the face moves
 
 
-def test_all_output_formats_by_suffix(assets, tmp_path):
-    story = str(assets / "stories" / "fig3-7-static.fml")
-    for out in ("a.wav", "a.fap", "frames"):
-        assert main(["render", story, "-c", "demo", "-o", str(tmp_path / out), "--size", "64"]) == 0
+def test_all_output_formats_by_suffix(assets, demo, tmp_path):
+    story = assets / "stories" / "fig3-7-static.fml"
+    res = {out: render_to_file(story, demo, tmp_path / out, size=64)
+           for out in ("a.wav", "a.fap", "frames")}
     from core.fml.fap_file import read
     from core.speech.audio_io import read_wav
     pngs = sorted((tmp_path / "frames").glob("*.png"))
     fap = read(tmp_path / "a.fap")
     audio, sr = read_wav(tmp_path / "a.wav")
-    assert len(pngs) == len(fap.frames) > 10
-    assert len(audio) == round(len(pngs) * sr / 25)
+    # (each run speaks anew: eSpeak's length may differ by a few ms between runs)
+    assert len(pngs) == res["frames"].frames > 10
+    assert len(fap.frames) == res["a.fap"].frames and fap.fps == 25
+    assert len(audio) == round(res["a.wav"].frames * sr / 25)
     assert any(f.values.get(1, (0,))[0] != 0 for f in fap.frames)   # visemes were written
     assert [p.name for p in tmp_path.iterdir() if p.name.startswith(".")] == []
+    assert main(["render", str(story), "-c", "demo", "-o", str(tmp_path / "b.wav")]) == 0
 
 
 def test_features_out_one_line_per_frame(assets, mp4, tmp_path):

@@ -1,14 +1,14 @@
-"""STAND-IN for core.face (FTF application and the FIX warp) while it is not there.
+"""Face states to target features by MPEG-4 FAP semantics, for what an FTF library lacks.
 
-Target features come from the face state by MPEG-4 FAP semantics (jaw opening, lip width and
-rounding, lip corners, eyelids, brows, head rotation on a sphere), measured in the face's own
-units (ES0 eye separation, MNS0 mouth-nose separation); the warp interpolates the feature
-displacements on a coarse grid with precomputed inverse-distance weights and samples the image
-once with cv2.remap. core.render.parts uses the real core.face when it is importable.
+Jaw opening, lip width and rounding, lips pressed (visemes); lip corners, brows, cheeks
+(expressions); eyelids (FAPs 19/20, the idle blink); head rotation on a sphere of the head's
+size (yaw, pitch) and a tilt about the neck (roll). Amounts are in the face's own unit, the eye
+separation (MPEG-4's ES0), so they fit any face. The demo builder makes its "derived" FTFs with
+these where no model photo shows a state (core.character.demo_ftf); the face model uses them
+directly for blinks, roll and any state the character's library does not have.
 """
 from __future__ import annotations
 
-import cv2
 import numpy as np
 
 from core.face.features import FaceFeatures
@@ -135,72 +135,3 @@ def rotate_head(f: FaceFeatures, frame: FaceFrame, head: dict) -> FaceFeatures:
             p = frame.neck + d @ np.array([[cs, sn], [-sn, cs]])
         return p
     return f.transformed(fn)
-
-
-class CoarseWarper:
-    """Inverse-mapping warp: displacements at feature points -> a dense field on a coarse grid
-    (precomputed inverse-distance weights) -> cv2.resize -> one cv2.remap."""
-
-    def __init__(self, image: np.ndarray, features: FaceFeatures, frame: FaceFrame, grid: int = 48):
-        self.image = image
-        h, w = image.shape[:2]
-        self.h, self.w = h, w
-        feats = features.all_points()
-        border = self._border(w, h, 12)
-        ring = frame.center + (self._circle(48) * 1.25 * frame.radius * np.array([1.0, 1.25]))
-        self.anchors = np.concatenate([feats, border, ring])
-        self.n_moving = len(feats)
-        gy, gx = np.mgrid[0:grid, 0:grid].astype(np.float64)
-        gp = np.stack([gx.ravel() * (w - 1) / (grid - 1), gy.ravel() * (h - 1) / (grid - 1)], 1)
-        d2 = ((gp[:, None, :] - self.anchors[None]) ** 2).sum(-1)
-        wts = 1.0 / (d2 + (0.02 * frame.es) ** 2) ** 1.5
-        self.weights = (wts / wts.sum(1, keepdims=True)).astype(np.float32)
-        self.grid = grid
-        xs, ys = np.meshgrid(np.arange(w, dtype=np.float32), np.arange(h, dtype=np.float32))
-        self.ident_x, self.ident_y = xs, ys
-
-    @staticmethod
-    def _circle(n):
-        a = np.linspace(0, 2 * np.pi, n, endpoint=False)
-        return np.stack([np.cos(a), np.sin(a)], 1)
-
-    @staticmethod
-    def _border(w, h, n):
-        t = np.linspace(0, 1, n)
-        return np.concatenate([np.stack([t * (w - 1), np.zeros(n)], 1),
-                               np.stack([t * (w - 1), np.full(n, h - 1.0)], 1),
-                               np.stack([np.zeros(n), t * (h - 1)], 1),
-                               np.stack([np.full(n, w - 1.0), t * (h - 1)], 1)])
-
-    def warp(self, base_points: np.ndarray, target_points: np.ndarray) -> np.ndarray:
-        # the field at the target position points back to the source (approximately: the weights
-        # are those of the base positions, fine for the small moves of a face)
-        disp = np.zeros((len(self.anchors), 2), np.float32)
-        disp[: self.n_moving] = base_points - target_points
-        field = (self.weights @ disp).reshape(self.grid, self.grid, 2)
-        fx = cv2.resize(field[..., 0], (self.w, self.h), interpolation=cv2.INTER_LINEAR)
-        fy = cv2.resize(field[..., 1], (self.w, self.h), interpolation=cv2.INTER_LINEAR)
-        return cv2.remap(self.image, self.ident_x + fx, self.ident_y + fy, cv2.INTER_LINEAR,
-                         borderMode=cv2.BORDER_REPLICATE)
-
-
-def fill_mouth(image: np.ndarray, target: FaceFeatures, in_mouth: np.ndarray | None) -> np.ndarray:
-    """Paint the opening between the lips dark (or with the in-mouth image)."""
-    top, bottom = target.lines.get("HighLipBottom"), target.lines.get("LowLipTop")
-    if top is None or bottom is None:
-        return image
-    poly = np.concatenate([top.points, bottom.points[::-1]])
-    gap = np.interp(bottom.points[:, 0], *_sorted_xy(top.points))
-    if float(np.max(bottom.points[:, 1] - gap)) < 1.0:
-        return image
-    mask = np.zeros(image.shape[:2], np.uint8)
-    cv2.fillPoly(mask, [np.round(poly).astype(np.int32)], 255)
-    x, y, w, h = cv2.boundingRect(mask)
-    if in_mouth is not None and w > 0 and h > 0:
-        fill = cv2.resize(in_mouth, (w, h), interpolation=cv2.INTER_AREA)
-    else:
-        fill = np.full((h, w, 3), (45, 18, 22), np.uint8)
-    region = image[y:y + h, x:x + w]
-    m = cv2.GaussianBlur(mask[y:y + h, x:x + w], (3, 3), 0)[..., None] / 255.0
-    image[y:y + h, x:x + w] = (region * (1 - m) + fill * m).astype(np.uint8)
-    return image
