@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from PySide6.QtCore import Qt
+from PySide6.QtCore import Qt, QTimer
 from PySide6.QtGui import QKeySequence
 from PySide6.QtWidgets import QFileDialog
 
@@ -42,10 +42,22 @@ class StoryPanels:
         self.xml_dock = window.add_dock(self.xml, "FML source", right)
         window.tabifyDockWidget(self.properties_dock, self.xml_dock)
         self.properties_dock.raise_()
+        # the story is the studio's centre: give the timeline room under the editor tabs (once
+        # the window has its size; a saved window state wins over this)
+        QTimer.singleShot(0, self.arrange_docks)
         self.export_dialog: ExportDialog | None = None
         self._menu()
         window.project_changed.connect(self.project_changed)
         self.project_changed(window.project)
+
+    def arrange_docks(self) -> None:
+        window = self.window
+        if window.settings.value("window_state") is not None:
+            return
+        window.resizeDocks([self.timeline_dock], [max(330, window.height() * 2 // 5)],
+                           Qt.Orientation.Vertical)
+        window.resizeDocks([self.preview_dock], [max(480, window.width() // 3)], Qt.Orientation.Horizontal)
+        window.resizeDocks([self.preview_dock, self.properties_dock], [3, 2], Qt.Orientation.Vertical)
 
     def _menu(self) -> None:
         menu = self.window.menuBar().addMenu("&Story")

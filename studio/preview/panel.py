@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from PySide6.QtCore import QObject, Qt, Signal
 from PySide6.QtGui import QPixmap
 from PySide6.QtWidgets import (QCheckBox, QHBoxLayout, QLabel, QPushButton, QSizePolicy, QSlider,
@@ -58,6 +60,11 @@ class PreviewPanel(QWidget):
         self.next_button = QPushButton("|▶")
         self.next_button.setToolTip("one frame on")
         self.next_button.clicked.connect(lambda: self.step(1))
+        self.face_box = QCheckBox("Face close-up")
+        self.face_box.setToolTip("show the face only (the whole frame is still what is exported)")
+        self.face_box.setChecked(True)
+        self.face_box.toggled.connect(lambda _on: self.shown_image is not None
+                                      and self._show(self.shown_t, self.shown_image))
         self.loop_box = QCheckBox("Loop selection")
         self.loop_box.setToolTip("loop the range shift-dragged on the ruler, else the selected block")
         self.slider = QSlider(Qt.Orientation.Horizontal)
@@ -70,7 +77,7 @@ class PreviewPanel(QWidget):
         self.event_buttons: dict[tuple[str, str], QPushButton] = {}
         transport = QHBoxLayout()
         for w in (self.play_button, self.stop_button, self.back_button, self.next_button,
-                  self.loop_box):
+                  self.loop_box, self.face_box):
             transport.addWidget(w)
         transport.addStretch(1)
         transport.addWidget(self.time_label)
@@ -82,7 +89,7 @@ class PreviewPanel(QWidget):
         layout.addWidget(self.notice)
         from core.sound import sound_available
         note = sound_available()[1]
-        self.notice.setText(f"🔇 {note}. Playing on silently." if note else "")
+        self.notice.setText(f"{note[0].upper()}{note[1:]}. Playing on silently." if note else "")
         self.notice.setVisible(bool(note))
         session.changed.connect(self._story_changed)
         session.events_changed.connect(self._story_changed)
@@ -126,6 +133,10 @@ class PreviewPanel(QWidget):
             image = self.session.character.image
         except Exception:  # noqa: BLE001 - no character: an empty preview
             return
+        if self.face_box.isChecked():
+            box = self.face_box_of(image)
+            if box is not None:
+                image = image[box[1]:box[3], box[0]:box[2]]
         pix = QPixmap.fromImage(rgb_to_qimage(image))
         self.image.setPixmap(pix.scaled(self.image.size(), Qt.AspectRatioMode.KeepAspectRatio,
                                         Qt.TransformationMode.SmoothTransformation))
@@ -167,9 +178,32 @@ class PreviewPanel(QWidget):
         self.time_label.setText(f"{t / 1000:.2f} s · frame {int(round(t * fps / 1000))} / {total:.2f} s{wait}")
 
     # ---- frames ----------------------------------------------------------------------------
+    def face_box_of(self, image) -> tuple[int, int, int, int] | None:
+        """(x0, y0, x1, y1) of the face in a frame: the character's Head line, with a margin."""
+        try:
+            character = self.session.character
+            head = character.features.lines["Head"].points
+        except Exception:  # noqa: BLE001 - no head line marked: show the whole frame
+            return None
+        pts = np.asarray(head, float)
+        if len(pts) < 3:
+            return None
+        h, w = image.shape[:2]
+        scale = w / character.size[0]
+        (x0, y0), (x1, y1) = pts.min(axis=0) * scale, pts.max(axis=0) * scale
+        side = max(x1 - x0, y1 - y0) * 1.35
+        cx, cy = (x0 + x1) / 2, (y0 + y1) / 2
+        a = np.clip(np.array([cx - side / 2, cy - side / 2]), 0, None).astype(int)
+        b = np.minimum(np.array([cx + side / 2, cy + side / 2]), [w, h]).astype(int)
+        return int(a[0]), int(a[1]), int(b[0]), int(b[1])
+
     def _show(self, t_ms: float, image) -> None:
         self.shown_t, self.shown_image = t_ms, image
         self.frame_shown.emit(t_ms)
+        if self.face_box.isChecked():
+            box = self.face_box_of(image)
+            if box is not None:
+                image = image[box[1]:box[3], box[0]:box[2]]
         pix = QPixmap.fromImage(rgb_to_qimage(image))
         size = self.image.size()
         self.image.setPixmap(pix.scaled(size, Qt.AspectRatioMode.KeepAspectRatio,

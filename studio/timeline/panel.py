@@ -26,6 +26,7 @@ class TimelineView(QGraphicsView):
         self.setAlignment(Qt.AlignmentFlag.AlignLeft | Qt.AlignmentFlag.AlignTop)
         self.setViewportUpdateMode(QGraphicsView.ViewportUpdateMode.FullViewportUpdate)
         self.setAcceptDrops(True)
+        self.horizontalScrollBar().valueChanged.connect(lambda _v: scene.follow_scroll())
 
     def zoom(self, factor: float) -> None:
         g = self.scene().geometry

@@ -19,7 +19,7 @@ from core.authoring.snapping import snap, snap_span
 from core.errors import ShowFaceError
 from studio.timeline.geometry import HEADER_W, RULER_H, VISEME_H, GROUP_ROW, Geometry
 from studio.timeline.items import BlockItem, GroupItem, _passive
-from studio.timeline.waveform import waveform_path
+from studio.timeline.waveform import viseme_spans, waveform_path
 
 SNAP_PX = 8.0
 LANE_STATE_COLOR = {"taken": "#2e7d32", "waiting": "#c77700", "not taken": "#777777"}
@@ -36,6 +36,7 @@ class TimelineScene(QGraphicsScene):
         self.tool: tuple[str, str] | None = None     # ("move", kind) or ("behaviour", name)
         self.block_items: dict[str, BlockItem] = {}
         self.group_items: list[GroupItem] = []
+        self.title_items: list = []
         self.layout = None
         self._dirty = True
         self._ruler_drag: float | None = None
@@ -69,7 +70,7 @@ class TimelineScene(QGraphicsScene):
         g = self.geometry
         g.arrange(lay)
         self.clear()
-        self.block_items, self.group_items = {}, []
+        self.block_items, self.group_items, self.title_items = {}, [], []
         width = g.x(max(lay.duration_ms, 1000.0) + 2000.0)
         self.setSceneRect(QRectF(0, 0, width, g.height))
         self._draw_headers(width)
@@ -90,6 +91,7 @@ class TimelineScene(QGraphicsScene):
         self.addItem(self.loop_item)
         self._move_playhead(self.session.time_ms)
         self._show_loop()
+        self.follow_scroll()
         self._refresh_selection()
 
     def _speech_track(self):
@@ -119,12 +121,16 @@ class TimelineScene(QGraphicsScene):
                 lane = lay.lane(row.lane)
                 title = f"{row.title}  ({lane.state})"
                 color = LANE_STATE_COLOR.get(lane.state, color)
-            text = _passive(QGraphicsSimpleTextItem(title))
+            header = _passive(QGraphicsRectItem(0, row.top, HEADER_W - 2, row.height))
+            header.setBrush(QBrush(QColor("#e9edf1" if row.lane == MAIN else "#f6ead8")))
+            header.setPen(QPen(QColor("#d0d4d8"), 1))
+            header.setZValue(6)
+            text = _passive(QGraphicsSimpleTextItem(title, header))
             text.setFont(QFont("Sans", 9, QFont.Weight.Bold if row.lane != MAIN else QFont.Weight.Normal))
             text.setBrush(QBrush(QColor(color)))
             text.setPos(6, row.top + 4)
-            text.setZValue(5)
-            self.addItem(text)
+            self.addItem(header)
+            self.title_items.append(header)
         if lay.pending:
             x = g.x(lay.pending["at_ms"])
             mark = _passive(QGraphicsSimpleTextItem(f"⏸ waits for {lay.pending['event']}"))
@@ -156,26 +162,27 @@ class TimelineScene(QGraphicsScene):
         self.addItem(item)
         self.block_items[block.id] = item
         if block.kind == "talk" and block.lane == MAIN and track is not None:
-            self._draw_speech(item, block, track, x0, top, w, h)
+            try:
+                self._draw_speech(item, block, track, x0, top, w, h)
+            except Exception as exc:  # noqa: BLE001 - a block without its speech drawn, not no timeline
+                self.session.tell(f"cannot draw the speech of {block.label!r}: {exc}")
 
     def _draw_speech(self, item, block, track, x0, top, w, h) -> None:
         path = waveform_path(track.audio, track.sample_rate, block.start_ms, block.end_ms, x0, w,
                              top + h / 2 + 5, h / 2 - 7)
         wave = _passive(self.addPath(path, QPen(QColor(255, 255, 255, 170), 1)))
         wave.setParentItem(item)
-        placed = next((t for t in track.talks if abs(t.start_ms - block.start_ms) < 1.0), None)
-        if placed is None:
-            return
         y = top + h + 2
-        for k, span in enumerate(placed.visemes):
-            a, b = self.geometry.x(span.start_ms), self.geometry.x(span.end_ms)
-            if b - a < 1 or span.viseme == "NULL":
+        for k, (name, a_ms, b_ms) in enumerate(viseme_spans(track, block.start_ms, block.end_ms)):
+            a, b = self.geometry.x(a_ms), self.geometry.x(b_ms)
+            if b - a < 1:
                 continue
             seg = _passive(QGraphicsRectItem(a, y, b - a, VISEME_H - 2, item))
             seg.setBrush(QBrush(QColor("#90a4ae" if k % 2 else "#b0bec5")))
             seg.setPen(QPen(Qt.PenStyle.NoPen))
+            seg.setToolTip(f"viseme {name}")
             if b - a > 9:
-                txt = _passive(QGraphicsSimpleTextItem(span.viseme, seg))
+                txt = _passive(QGraphicsSimpleTextItem(name, seg))
                 txt.setFont(QFont("Sans", 7))
                 txt.setPos(a + 1, y)
 
@@ -260,15 +267,15 @@ class TimelineScene(QGraphicsScene):
     # ---- clicks on empty space: time, loop range, palette tool ------------------------------------
     def mousePressEvent(self, event) -> None:
         pos = event.scenePos()
-        if pos.y() > RULER_H:
+        if pos.y() > self.visible_top() + RULER_H:
             event.ignore()
             super().mousePressEvent(event)      # a block or group takes it
             if event.isAccepted():
                 return
-        if event.button() != Qt.MouseButton.LeftButton or pos.x() < HEADER_W:
+        if event.button() != Qt.MouseButton.LeftButton or pos.x() < self.visible_left() + HEADER_W:
             return
         t = self.geometry.t(pos.x())
-        if pos.y() < RULER_H:
+        if pos.y() < self.visible_top() + RULER_H:
             if event.modifiers() & Qt.KeyboardModifier.ShiftModifier:
                 self._ruler_drag = t
             else:
@@ -315,8 +322,25 @@ class TimelineScene(QGraphicsScene):
         return self.session.push(command)
 
     # ---- the ruler -----------------------------------------------------------------------
+    def visible_top(self) -> float:
+        views = self.views()
+        return max(0.0, views[0].mapToScene(0, 0).y()) if views else 0.0
+
+    def visible_left(self) -> float:
+        views = self.views()
+        return max(0.0, views[0].mapToScene(0, 0).x()) if views else 0.0
+
+    def follow_scroll(self) -> None:
+        """Keep the track titles at the view's left edge while scrolling sideways."""
+        left = self.visible_left()
+        for item in self.title_items:
+            item.setX(left)
+
     def drawForeground(self, painter: QPainter, rect: QRectF) -> None:
         g = self.geometry
+        top = self.visible_top()
+        painter.save()
+        painter.translate(0, top)        # the ruler stays at the top of the view
         painter.fillRect(QRectF(rect.left(), 0, rect.width(), RULER_H - 16), QColor("#e8ebef"))
         painter.fillRect(QRectF(rect.left(), RULER_H - 16, rect.width(), 16), QColor("#dde1e6"))
         painter.setPen(QPen(QColor("#555")))
@@ -346,6 +370,7 @@ class TimelineScene(QGraphicsScene):
             painter.setPen(QPen(QColor("#333")))
             painter.drawText(int(x0) + 4, 12, f"Act {section.act + 1}")
         painter.setFont(QFont("Sans", 7))
-        painter.fillRect(QRectF(rect.left(), 0, max(0.0, HEADER_W - rect.left()), RULER_H),
-                         QColor("#cfd5dc"))
-        painter.drawText(6, RULER_H - 4, f"{fps:g} fps")
+        left = self.visible_left()
+        painter.fillRect(QRectF(left, 0, HEADER_W, RULER_H), QColor("#cfd5dc"))
+        painter.drawText(int(left) + 6, RULER_H - 4, f"{fps:g} fps")
+        painter.restore()

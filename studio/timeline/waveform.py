@@ -24,3 +24,23 @@ def waveform_path(audio: np.ndarray, sample_rate: int, start_ms: float, end_ms: 
     y[0::2] = mid_y - hi / peak * half_h
     y[1::2] = mid_y - lo / peak * half_h
     return pg.arrayToQPath(x, y, connect="pairs")
+
+
+def viseme_spans(track, start_ms: float, end_ms: float) -> list[tuple[str, float, float]]:
+    """(viseme, start, end) the mouth shows over [start, end]: the strongest viseme of each
+    frame of the speech track's lip-sync, runs of the same one merged; silence left out."""
+    fps = float(getattr(track, "fps", 25) or 25)
+    step = 1000.0 / fps
+    first, last = int(np.floor(start_ms / step)), int(np.ceil(end_ms / step))
+    out: list[list] = []
+    for k in range(first, last):
+        weights = track.visemes_at(k * step)
+        name = max(weights, key=weights.get) if weights else None
+        a, b = max(start_ms, k * step), min(end_ms, (k + 1) * step)
+        if name is None or name == "NULL":
+            continue
+        if out and out[-1][0] == name and abs(out[-1][2] - a) < 1e-6:
+            out[-1][2] = b
+        else:
+            out.append([name, a, b])
+    return [tuple(x) for x in out]

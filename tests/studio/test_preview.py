@@ -93,4 +93,4 @@ def test_sound_notice_without_portaudio(qtbot, panels):
     if ok:
         assert not notice.isVisibleTo(panels.preview)
     else:
-        assert notice.isVisibleTo(panels.preview) and "silently" in notice.text() and why in notice.text()
+        assert notice.isVisibleTo(panels.preview) and "silently" in notice.text() and why[1:] in notice.text()

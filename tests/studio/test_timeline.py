@@ -130,6 +130,20 @@ def test_lanes_repeats_and_groups_on_the_scene(qtbot, panels):
     assert isinstance(after.node, m.Seq) and after.node.begin is not None
 
 
+def test_speech_drawn_under_talk_blocks(qtbot, panels):
+    from PySide6.QtWidgets import QGraphicsPathItem, QGraphicsRectItem
+    tl, session = panels.timeline, panels.session
+    tl.scene.flush()
+    talk = next(i for i in tl.scene.block_items.values() if "ShowFace" in i.block.label)
+    waves = [c for c in talk.childItems() if isinstance(c, QGraphicsPathItem)]
+    assert waves and waves[0].path().elementCount() > 100
+    visemes = [c for c in talk.childItems() if isinstance(c, QGraphicsRectItem)]
+    assert len(visemes) > 5
+    assert all(c.rect().top() >= talk.rect().bottom() for c in visemes)   # under the block
+    spans = [c.rect() for c in visemes]
+    assert spans[0].left() >= talk.rect().left() - 1 and spans[-1].right() <= talk.rect().right() + 1
+
+
 def test_zoom_and_ruler_scrub(qtbot, panels):
     tl, session = panels.timeline, panels.session
     tl.scene.flush()
