@@ -71,7 +71,8 @@ class Player:
         self._position_ms = 0.0
         self._start_ms = 0.0          # where play() starts: a seek, or after the paused frame
         self.shown = self.dropped = 0
-        self.error: BaseException | None = None
+        self.error: BaseException | None = None          # a bug on the playback thread
+        self.edit_error: ShowFaceError | None = None     # why the last edit could not play
 
     # ---- callbacks ----------------------------------------------------------------------
     def on_frame(self, callback: Callable[[MixedFrame], None]) -> None:
@@ -113,8 +114,13 @@ class Player:
             self._set_program(program)
 
     def _document_changed(self, doc, what: str) -> None:
-        # called on the editing thread right after the edit: the document is consistent now
-        self._rebuild()
+        # called on the editing thread right after the edit: the document is consistent now.
+        # An edit that leaves the story unplayable keeps the last good one playing.
+        try:
+            self._rebuild()
+            self.edit_error = None
+        except ShowFaceError as exc:
+            self.edit_error = exc
 
     @property
     def program(self) -> Program:
@@ -151,7 +157,8 @@ class Player:
         return self.program.splitter.state(t_ms)
 
     def render_frame(self, t_ms: float) -> np.ndarray:
-        """The frame at t (a pure function of the story, events and time): for seek and scrub."""
+        """The frame at t (a pure function of the story, events and time): for seek and scrub.
+        The array may be shared with the frame cache: copy it before changing it."""
         return self.generator.render(self.state_at(t_ms))
 
     def frame_at(self, index: int) -> MixedFrame:

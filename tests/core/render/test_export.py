@@ -129,3 +129,22 @@ def test_unknown_suffix(demo, tmp_path):
     with pytest.raises(ShowFaceError, match="cannot write '.avi'"):
         render_to_file("<fml><story><act><talk>Hi</talk></act></story></fml>", demo,
                        tmp_path / "a.avi", size=32)
+
+
+def test_story_from_stdin(monkeypatch, tmp_path, capsys):
+    import io
+    import sys
+    monkeypatch.setattr(sys, "stdin", io.StringIO(
+        "<fml><story><act><talk>From a pipe</talk></act></story></fml>"))
+    out = tmp_path / "a.wav"
+    assert main(["render", "-", "-c", "demo", "-o", str(out)]) == 0
+    assert out.stat().st_size > 10000
+    assert "frames" in capsys.readouterr().err
+
+
+def test_morph_generator_renders_a_story(assets, demo, tmp_path, mp4):
+    out = tmp_path / "m.mp4"
+    res = render_to_file(assets / "stories" / "fig3-7-static.fml", demo, out, size=64,
+                         generator="morph")
+    frames = mp4(out)[0]
+    assert len(frames) == res.frames and len({f.tobytes() for f in frames}) > 3

@@ -141,3 +141,21 @@ def test_play_without_story(demo):
     p = Player(demo, size=32, sound=False)
     with pytest.raises(ShowFaceError, match="no story loaded"):
         p.play()
+
+
+def test_an_edit_that_breaks_the_story_keeps_the_last_good_one(player):
+    from core.fml import parse
+    from core.fml.model import Expr
+    doc = parse("<fml><story><act><par><talk>Hi there</talk>"
+                "<expr type='smile' val='50' duration='800'/></par></act></story></fml>")
+    player.load(doc)
+    good = player.program
+    expr = next(n for n in doc.walk() if isinstance(n, Expr))
+    expr.val = "lots"
+    doc.changed("expr val")
+    assert player.edit_error is not None and "lots" in str(player.edit_error)
+    assert player.program is good
+    expr.val = "90"
+    doc.changed("expr val")
+    assert player.edit_error is None and player.program is not good
+    assert player.state_at(400).expressions["smile"] > 0.5
