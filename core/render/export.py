@@ -10,12 +10,28 @@ from pathlib import Path
 
 from core.errors import ShowFaceError
 from core.render.generators import make_generator
+from core.render.generators.base import output_size
 from core.render.mixer import StreamMixer
 from core.render.reader import reader_for
 from core.render.sinks import sink_for_path
 from core.render.sinks.features import FeaturesJsonlSink
 from core.render.speech_track import UtteranceCache
 from core.render.splitter import build_program
+
+
+class SoundOnly:
+    """A generator that draws nothing, for exports that need no frames (.wav, .fap)."""
+
+    name = "none"
+
+    def __init__(self, width: int, height: int):
+        self.width, self.height = width, height
+
+    def render(self, state):
+        return None
+
+    def render_yuv(self, state):
+        return None
 
 
 class Cancelled(ShowFaceError):
@@ -66,9 +82,13 @@ def render_to_file(source, character, out: str | Path, *, fps: int | None = None
                    progress=None, cancelled=None, workers: int | None = None) -> ExportResult:
     """source: a path, FML text, a stream or a Document; character: a Character."""
     doc = reader_for(source).read()
-    gen = make_generator(generator, character, size)
+    sink = sink_for_path(out)
+    if getattr(sink, "needs_images", True) or features_out is not None:
+        gen = make_generator(generator, character, size)
+    else:  # sound or FAPs only: no frames to draw
+        gen = SoundOnly(*output_size(*character.size, size))
     program = build_program(doc, UtteranceCache(character.voice()), fps=fps, events=events)
-    sinks = [sink_for_path(out)]
+    sinks = [sink]
     if features_out is not None:
         sinks.append(FeaturesJsonlSink(features_out, gen))
     run_sinks(program, gen, sinks, progress=progress, cancelled=cancelled, workers=workers)

@@ -95,7 +95,7 @@ def target_features(base: FaceFeatures, frame: FaceFrame, visemes: dict, express
         top, bottom = out.lines.get(f"{side}EyeTop"), out.lines.get(f"{side}EyeBottom")
         if top is not None and bottom is not None and blink:
             lo = np.interp(top.points[:, 0], *_sorted_xy(bottom.points))
-            top.points[:, 1] += np.clip(blink, 0, 1) * (lo - top.points[:, 1]) * 0.9
+            top.points[:, 1] += np.clip(blink, 0, 1) * (lo - top.points[:, 1])
         for name in (f"{side}BrowTop", f"{side}BrowBottom"):
             brow = out.lines.get(name)
             if brow is not None:

@@ -10,6 +10,8 @@ from core.render.protocols import MixedFrame
 
 
 class FapSink:
+    needs_images = False
+
     def __init__(self, path: str | Path, name: str = "showface"):
         self.path = Path(path)
         self.name = name

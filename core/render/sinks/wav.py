@@ -9,6 +9,8 @@ from core.render.protocols import MixedFrame
 
 
 class WavSink:
+    needs_images = False
+
     def __init__(self, path: str | Path):
         self.path = Path(path)
         self.blocks: list[np.ndarray] = []
