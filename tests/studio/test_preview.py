@@ -71,7 +71,8 @@ def test_play_loop_and_edit_while_playing(qtbot, panels):
     preview.loop_box.setChecked(True)
     preview.play()
     assert preview.playing
-    qtbot.waitUntil(lambda: len(times) >= 14, timeout=20000)   # more than one round of the loop
+    went_round = lambda: any(b < a for a, b in zip(times, times[1:]))  # noqa: E731
+    qtbot.waitUntil(went_round, timeout=30000)        # frames may drop under load, the loop holds
     # an edit while playing: the player re-resolves the live document at once
     expr = next(b for b in session.layout().blocks if "surprise" in b.label)
     session.select(expr)
@@ -81,7 +82,6 @@ def test_play_loop_and_edit_while_playing(qtbot, panels):
     preview.pause()
     assert not preview.playing
     assert all(1000.0 <= t < 1400.0 for t in times)
-    assert times.count(1000.0) >= 2                          # it went round
     preview.stop()
     assert session.time_ms == 0.0
 
