@@ -8,15 +8,18 @@ This is the render side's one door to core.face:
   back to MPEG-4 FAP semantics (core.render.fap_semantics).
 * the warp: core.face.warp.FixWarper, built on the face's region of interest only (the face
   plus a margin; the FIX field is zero at its border, so the rest of the frame is the photo).
-* newly visible areas: core.face.newareas fills an opened mouth (when the photo's is closed).
+* newly visible areas: core.face.newareas fills an opened mouth (when the photo's is closed);
+  where a turn stretches the photo, a character's second (profile) photo warped to the same
+  target is used instead.
 """
 from __future__ import annotations
 
+import cv2
 import numpy as np
 
 from core.face import ftf as ftf_module
 from core.face.features import FaceFeatures
-from core.face.newareas import fill_mouth
+from core.face.newareas import fill_mouth, stretch_mask
 from core.face.warp import FixWarper
 from core.fml.state import FaceState
 from core.render import fap_semantics
@@ -56,8 +59,22 @@ class FaceModel:
         self._base_points = features.all_points()
         step = max(4, int(round(0.12 * self.frame.es)))  # a few cells across an eye
         self._warper = FixWarper(crop, local, grid_step=step)
+        self._crop = crop
+        self._second = self._second_photo(character, w, h, step)
         # a base photo with the lips apart already shows its own mouth: the warp stretches it
         self._fill = mouth_opening(features) < 0.02 * self.frame.es
+
+    def _second_photo(self, character, w: int, h: int, step: int):
+        """A warper of the character's second (profile) photo on the same region, or None: it
+        shows what a turned head uncovers (thesis §4.5.3, core.face.newareas)."""
+        if character.profile_image is None or character.profile_features is None:
+            return None
+        ph, pw = character.profile_image.shape[:2]
+        img = cv2.resize(character.profile_image, (w, h), interpolation=cv2.INTER_AREA)
+        x0, y0, x1, y1 = self.roi
+        feats = character.profile_features.transformed(
+            lambda p: p * np.array([w / pw, h / ph]) - np.array([x0, y0]))
+        return FixWarper(np.ascontiguousarray(img[y0:y1, x0:x1]), feats, grid_step=step)
 
     # ---- target features --------------------------------------------------------------------
     def _delta(self, key: str, kind: str, name: str) -> np.ndarray:
@@ -119,7 +136,15 @@ class FaceModel:
     def render(self, target: FaceFeatures) -> np.ndarray:
         x0, y0, x1, y1 = self.roi
         local = target.transformed(lambda p: p - np.array([x0, y0]))
-        patch = self._warper.warp(local)
+        if self._second is None:
+            patch = self._warper.warp(local)
+        else:  # where the base photo is stretched, take the second photo warped alike
+            mx, my = self._warper.backward_map(local)
+            patch = cv2.remap(self._crop, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            mask = stretch_mask(mx, my)[..., None]
+            if float(mask.max()) > 0.01:
+                second = self._second.warp(local).astype(np.float32)
+                patch = np.clip(patch * (1 - mask) + second * mask + 0.5, 0, 255).astype(np.uint8)
         out = self.image.copy()
         out[y0:y1, x0:x1] = patch
         if not self._fill or mouth_opening(target) < 1.0:
