@@ -137,7 +137,7 @@ def run(quick: bool = False) -> dict:
     features, source = bench_features(image)
     patterns = displacement_patterns(features)
     rng = np.random.default_rng(7)
-    reps = 10 if quick else 60
+    reps = 10 if quick else 100
     mixes = [_mix(features, patterns, rng.uniform(0, 1, len(patterns))) for _ in range(reps)]
 
     t0 = time.perf_counter()
@@ -155,6 +155,8 @@ def run(quick: bool = False) -> dict:
         fix_times.append(_median_ms(lambda: warper.warp(mixes[k]), 1))
         remap_times.append(_median_ms(remap, 1))
     fix_ms, remap_ms = float(np.median(fix_times)), float(np.median(remap_times))
+    # each frame against the remap right after it: robust to other processes' load phases
+    paired = float(np.median(np.array(fix_times) / np.array(remap_times)))
     it = iter(range(10 ** 9))
 
     # piecewise affine on the same points (image corners and edge midpoints pinned)
@@ -172,7 +174,7 @@ def run(quick: bool = False) -> dict:
             tform.estimate(dst, src)
         return sk_warp(image, tform, output_shape=(h, w), order=1, preserve_range=True)
 
-    pa_reps = 2 if quick else 5
+    pa_reps = 1 if quick else 5
     pa_ms = _median_ms(lambda: piecewise(mixes[next(it) % reps]), pa_reps)
 
     # accuracy of the frames: where the target feature points sample the base image
@@ -185,7 +187,7 @@ def run(quick: bool = False) -> dict:
         p = features.all_points()
         errs.append(np.hypot(sx - p[:, 0], sy - p[:, 1]))
     errs = np.concatenate(errs)
-    return {
+    result = {
         "image": "skimage.data.astronaut 512x512",
         "features": source,
         "feature_points": int(len(features.all_points())),
@@ -195,9 +197,78 @@ def run(quick: bool = False) -> dict:
         "fix_frame_ms": round(fix_ms, 3),
         "bare_remap_ms": round(remap_ms, 3),
         "piecewise_affine_ms": round(pa_ms, 2),
-        "fix_over_remap": round(fix_ms / remap_ms, 2),
+        "fix_over_remap": round(paired, 2),
+        "fix_over_remap_best": round(min(fix_times) / min(remap_times), 2),
         "piecewise_affine_over_fix": round(pa_ms / fix_ms, 1),
-        "goal_fix_within_3x_remap": bool(fix_ms <= 3 * remap_ms),
+        "goal_fix_within_3x_remap": bool(paired <= 3),
         "landing_error_px_mean": round(float(errs.mean()), 3),
         "landing_error_px_p95": round(float(np.percentile(errs, 95)), 3),
     }
+    result.update(compare_generators(quick))
+    return result
+
+
+def _imm_photo(path):
+    bgr = cv2.imread(str(path.with_suffix(".jpg")), cv2.IMREAD_COLOR)
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB)
+
+
+def compare_generators(quick: bool = False) -> dict:
+    """FIX against the optical-flow morph on IMM smiles: both learned on model people, applied
+    to other people's neutral photos, scored by SSIM around the mouth against each person's real
+    smile (moved into the neutral photo's head position). Empty when the photos are absent."""
+    from skimage.metrics import structural_similarity
+
+    from core.face import ftf as ftf_mod
+    from core.face.align import rigid_motion
+    from core.face.imm import imm_path, load_asf, subjects
+    from core.face.morph import FlowMorph
+    from core.paths import shared_data
+
+    folder = shared_data() / "imm_face_db"
+    if not folder.is_dir():
+        return {}
+    people = subjects(folder)
+    if len(people) < 4:
+        return {}
+    model, others = people[0], people[1:]
+    bases = others[:1] if quick else others[:6]
+    many = [p for p in others if p not in bases][: 3 if quick else 12]
+    feats = {(p, k): load_asf(imm_path(folder, p, k)) for p in set(people) for k in (1, 2)}
+    one = ftf_mod.learn([(feats[model, 1], feats[model, 2])], "smile")
+    avg = ftf_mod.learn([(feats[p, 1], feats[p, 2]) for p in [model] + many], "smile")
+    m_src = _imm_photo(imm_path(folder, model, 1))
+    morph = FlowMorph.learn(m_src, _imm_photo(imm_path(folder, model, 2)),
+                            feats[model, 1], feats[model, 2])
+    scores: dict[str, list[float]] = {"unchanged": [], "morph": [], "fix_one_model": [],
+                                      "fix_models": []}
+    times = {"morph": [], "fix": []}
+    for b in bases:
+        img, fb = _imm_photo(imm_path(folder, b, 1)), feats[b, 1]
+        real = _imm_photo(imm_path(folder, b, 2))
+        back = rigid_motion(fb, feats[b, 2]).inverse()  # smile photo -> neutral head position
+        M = np.hstack([back.matrix, [[back.tx], [back.ty]]])
+        real = cv2.warpAffine(real, M, (img.shape[1], img.shape[0]), flags=cv2.INTER_LINEAR)
+        lips = np.concatenate([fb.lines[n].points for n in ("HighLipTop", "LowLipBottom")])
+        lo, hi = lips.min(0), lips.max(0)
+        pad = 0.4 * (hi[0] - lo[0])
+        box = (slice(int(lo[1] - pad), int(hi[1] + pad)), slice(int(lo[0] - pad), int(hi[0] + pad)))
+        gray = lambda a: cv2.cvtColor(a, cv2.COLOR_RGB2GRAY)[box]
+        score = lambda a: float(structural_similarity(gray(a), gray(real), data_range=255))
+        t0 = time.perf_counter()
+        morphed = morph.apply(img, fb, 1.0)
+        times["morph"].append(time.perf_counter() - t0)
+        warper = FixWarper(img, fb)
+        t0 = time.perf_counter()
+        fixed_one = warper.warp(ftf_mod.apply(one, fb))
+        times["fix"].append(time.perf_counter() - t0)
+        scores["unchanged"].append(score(img))
+        scores["morph"].append(score(morphed))
+        scores["fix_one_model"].append(score(fixed_one))
+        scores["fix_models"].append(score(warper.warp(ftf_mod.apply(avg, fb))))
+    out = {f"smile_mouth_ssim_{k}": round(float(np.mean(v)), 4) for k, v in scores.items()}
+    out["smile_compared_on_people"] = len(bases)
+    out["smile_fix_models"] = 1 + len(many)
+    out["morph_frame_ms"] = round(1e3 * float(np.median(times["morph"])), 2)
+    out["fix_frame_ms_imm"] = round(1e3 * float(np.median(times["fix"])), 2)
+    return out

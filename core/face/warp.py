@@ -8,9 +8,12 @@ points' displacements —
   * nodes in a face patch take an inverse-distance-weighted average of the closest points of the
     patch's features (eq. 4.14 with 1/d² weights; the printed formula weights by distance), the
     patch memberships blurred so the field is smooth across patch borders;
-  * the field fades to zero from the features' hull to the image border, which stays fixed.
+  * the field fades to zero from the features' hull to the image border, which stays fixed;
+  * a smooth membrane correction (K) makes the bilinearly interpolated grid hit the feature
+    points, which the coarse grid alone misses where features are closer than a cell.
 Per frame: d = target − base → F = W @ d on the base-side grid → the backward field B with
-x = s + F(s) solved by a few fixed-point steps on the coarse grid → upsampled → one cv2.remap.
+x = s + F(s) by fixed-point steps (Newton where they do not converge) → the misses at the
+target points spread by K → folds smoothed away → upsampled → one cv2.remap.
 """
 from __future__ import annotations
 
@@ -307,6 +310,22 @@ def _fade(nodes: np.ndarray, pts: np.ndarray, size: tuple[int, int], grid_step: 
     return _smoothstep(d_border / np.maximum(d_border + d_hull, 1e-9))
 
 
+def bilinear(field: np.ndarray, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
+    """field (gh, gw, C) at fractional indices, clamped at the edge. Exact in float, unlike
+    cv2.remap, whose 1/32-cell coordinate steps are a quarter pixel on an 8-pixel grid."""
+    gh, gw = field.shape[:2]
+    ix = np.clip(ix, 0, gw - 1.0001).astype(np.float32)
+    iy = np.clip(iy, 0, gh - 1.0001).astype(np.float32)
+    x0, y0 = ix.astype(np.intp), iy.astype(np.intp)
+    fx = (ix - x0.astype(np.float32))[..., None]
+    fy = (iy - y0.astype(np.float32))[..., None]
+    flat = field.reshape(gh * gw, -1)
+    i00 = y0 * gw + x0
+    top = flat[i00] * (1 - fx) + flat[i00 + 1] * fx
+    bottom = flat[i00 + gw] * (1 - fx) + flat[i00 + gw + 1] * fx
+    return top * (1 - fy) + bottom * fy
+
+
 class FixWarper:
     """Warps one base image to any target features of the same structure."""
 
@@ -323,6 +342,9 @@ class FixWarper:
         self.size = (w, h)
         self.base_points = features.all_points()
         self.W, self.K, (gh, gw) = build_weights(features, self.size, self.grid_step)
+        # the exactness correction fills W in: a dense product is then the faster one
+        dense = self.W.nnz > 0.1 * self.W.shape[0] * self.W.shape[1]
+        self._W = self.W.toarray() if dense else self.W
         self.grid_shape = (gh, gw)
         s = self.grid_step
         gx = (np.arange(gw) - 1 + 0.5) * s - 0.5
@@ -331,48 +353,63 @@ class FixWarper:
         # coarse index of a pixel position: (x + 0.5)/s - 0.5 + 1
         self._to_index = (np.float32(1.0 / s), np.float32(0.5 / s + 0.5))
 
-    def forward_field(self, target: FaceFeatures) -> np.ndarray:
+    def forward_field(self, target: FaceFeatures, d: np.ndarray | None = None) -> np.ndarray:
         """Base-side coarse displacement F (gh, gw, 2): where each base point goes."""
-        d = displacements(self.features, target).astype(np.float32)
-        return (self.W @ d).reshape(*self.grid_shape, 2)
+        if d is None:
+            d = displacements(self.features, target)
+        return (self._W @ d.astype(np.float32)).reshape(*self.grid_shape, 2)
 
-    def coarse_backward(self, target: FaceFeatures) -> np.ndarray:
-        """Destination-side coarse backward displacement B: x + B(x) is the source point."""
-        F = self.forward_field(target)
+    def _at(self, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         scale, shift = self._to_index
-        # fixed-point steps s = x - F(s), then Newton steps on s + F(s) = x: the fixed point
-        # alone diverges where the warp stretches more than 2× (a turned head's appearing side)
+        at = (self._nodes + B) * scale + shift
+        return at[..., 0], at[..., 1]
+
+    def _newton(self, F: np.ndarray, B: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+        """Newton steps on s + F(s) = x at the nodes (a boolean grid) where the fixed point has
+        not converged: it converges slowly, or diverges, where the warp stretches (an opening
+        mouth, a turned head's appearing side)."""
         g = 1.0 / self.grid_step
         dFx_dy, dFx_dx = np.gradient(F[..., 0])
         dFy_dy, dFy_dx = np.gradient(F[..., 1])
         J = np.stack([1 + dFx_dx * g, dFx_dy * g, dFy_dx * g, 1 + dFy_dy * g], -1).astype(np.float32)
-        B = -F
-        for _ in range(FIXED_POINT_STEPS):
-            at = (self._nodes + B) * scale + shift
-            B = -cv2.remap(F, at[..., 0], at[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        scale, shift = self._to_index
+        x = self._nodes[nodes]
+        b = B[nodes]
         limit = 2.0 * self.grid_step
         for _ in range(NEWTON_STEPS):
-            at = (self._nodes + B) * scale + shift
-            Fs = cv2.remap(F, at[..., 0], at[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-            Js = cv2.remap(J, at[..., 0], at[..., 1], cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-            r = B + Fs  # (s + F(s)) - x with s = x + B
-            a, b, c, d = Js[..., 0], Js[..., 1], Js[..., 2], Js[..., 3]
-            det = a * d - b * c
+            at = (x + b) * scale + shift
+            r = b + bilinear(F, at[:, 0], at[:, 1])
+            j = bilinear(J, at[:, 0], at[:, 1])
+            det = j[:, 0] * j[:, 3] - j[:, 1] * j[:, 2]
             ok = det > 0.05
             det = np.where(ok, det, 1.0)
-            sx = np.where(ok, (d * r[..., 0] - b * r[..., 1]) / det, r[..., 0])
-            sy = np.where(ok, (a * r[..., 1] - c * r[..., 0]) / det, r[..., 1])
-            step = np.stack([sx, sy], -1)
-            norm = np.linalg.norm(step, axis=-1, keepdims=True)
-            B = B - step * np.minimum(1.0, limit / np.maximum(norm, 1e-9))
+            step = np.stack([np.where(ok, (j[:, 3] * r[:, 0] - j[:, 1] * r[:, 1]) / det, r[:, 0]),
+                             np.where(ok, (j[:, 0] * r[:, 1] - j[:, 2] * r[:, 0]) / det, r[:, 1])], -1)
+            norm = np.sqrt((step ** 2).sum(-1, keepdims=True))
+            b = b - step * np.minimum(1.0, limit / np.maximum(norm, 1e-9))
+        B = B.copy()
+        B[nodes] = b
+        return B
+
+    def coarse_backward(self, target: FaceFeatures) -> np.ndarray:
+        """Destination-side coarse backward displacement B: x + B(x) is the source point."""
+        d = displacements(self.features, target)
+        F = self.forward_field(target, d)
+        B = -F
+        for _ in range(FIXED_POINT_STEPS):  # cv2.remap: fast, to a quarter pixel
+            B = -cv2.remap(F, *self._at(B), cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        Fs = cv2.remap(F, *self._at(B), cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        miss = np.abs(B + Fs).max(-1)
+        B = -Fs
+        if miss.max() > 0.3:  # not converging here: Newton (the correction below is exact)
+            B = self._newton(F, B, miss > 0.3)
         # the coarse B misses sharp changes between close features: spread the misses at the
         # target points (K is built at the base points, close enough to correct in two steps)
-        q = target_points(self.features, target).astype(np.float32)
-        want = self.base_points.astype(np.float32) - q
-        qi = q * scale + shift
+        scale, shift = self._to_index
+        want = -d.astype(np.float32)
+        qi = ((self.base_points + d) * scale + shift).astype(np.float32)
         for _ in range(TARGET_CORRECTIONS):
-            got = cv2.remap(B, qi[None, :, 0], qi[None, :, 1], cv2.INTER_LINEAR,
-                            borderMode=cv2.BORDER_REPLICATE)[0]
+            got = bilinear(B, qi[:, 0], qi[:, 1])
             B = B + (self.K @ (want - got)).reshape(B.shape)
         return untangle(B, self.grid_step)
 
