@@ -2,6 +2,7 @@
 page and JavaScript player (core.serve) that plays FML stories sent as text. Ctrl-C stops it."""
 from __future__ import annotations
 
+import signal
 import sys
 import threading
 
@@ -21,19 +22,26 @@ def _serve(args) -> int:
         raise ShowFaceError(f"--max-kib {args.max_kib}: must be between 1 and 4096")
     character = load_character(args.character)
     limits = Limits(max_fml_bytes=args.max_kib * 1024)
-    server = ShowFaceServer(character, host=args.host, port=args.port, size=args.size,
-                            generator=args.generator, limits=limits).start()
-    if not is_loopback(args.host):
-        print(f"showface: warning: listening on {args.host}, not only this machine: anyone who "
-              "can reach it can play stories with this character", file=sys.stderr)
-    print(f"ShowFace player for {character.name!r} at {server.url} (Ctrl-C stops)", file=sys.stderr)
-    sys.stderr.flush()
+    stop = threading.Event()
+    # Ctrl-C or a TERM sets the event, whenever it comes, so the server always stops cleanly
+    main = threading.current_thread() is threading.main_thread()   # (in-process calls: no signals)
+    previous = {sig: signal.signal(sig, lambda *_: stop.set())
+                for sig in (signal.SIGINT, signal.SIGTERM)} if main else {}
     try:
-        threading.Event().wait()
-    except KeyboardInterrupt:
-        pass
+        server = ShowFaceServer(character, host=args.host, port=args.port, size=args.size,
+                                generator=args.generator, limits=limits).start()
+        try:
+            if not is_loopback(args.host):
+                print(f"showface: warning: listening on {args.host}, not only this machine: anyone "
+                      "who can reach it can play stories with this character", file=sys.stderr)
+            print(f"ShowFace player for {character.name!r} at {server.url} (Ctrl-C stops)",
+                  file=sys.stderr, flush=True)
+            stop.wait()
+        finally:
+            server.stop()
     finally:
-        server.stop()
+        for sig, handler in previous.items():
+            signal.signal(sig, handler)
     return 0
 
 

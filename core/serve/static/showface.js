@@ -8,7 +8,7 @@
 //   await player.play();                             // also pause(), stop(), seek(ms), edit(path, change)
 //
 // Events (CustomEvent, data in .detail): "frame" {index, t_ms, bytes}, "audio" {index, t_ms,
-// samples}, "waiting" {event, at_ms}, "end" {shown, dropped}, "state" {state, position_ms},
+// samples, level (RMS 0..1)}, "waiting" {event, at_ms}, "end" {shown, dropped}, "state" {state, position_ms},
 // "error" {message}, "close". Every request returns a Promise that rejects with the server's
 // message (FILE:LINE:COL: ... for bad FML). Frames are drawn on `canvas` and sound is played
 // with WebAudio, both `lead` seconds behind arrival (a jitter buffer), so they stay together.
@@ -129,7 +129,10 @@ class ShowFacePlayer extends EventTarget {
     this.stats.audioBlocks += 1;
     this.stats.samples += pcm.length;
     this.stats.audioBytes += buffer.byteLength;
-    this._emit("audio", { index, t_ms, samples: pcm.length });
+    let energy = 0;
+    for (let i = 0; i < pcm.length; i++) energy += pcm[i] * pcm[i];
+    const level = pcm.length ? Math.sqrt(energy / pcm.length) / 32768 : 0;
+    this._emit("audio", { index, t_ms, samples: pcm.length, level });
     if (!this.sound || !this.info || pcm.length === 0) return;
     const ctx = this._context();
     const audio = ctx.createBuffer(1, pcm.length, this.info.sample_rate);
