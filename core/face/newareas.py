@@ -23,6 +23,7 @@ from core.paths import ASSETS
 GENERIC_INMOUTH = ASSETS / "generic" / "inmouth.png"
 # mean luminance of the generic image's teeth row, matched to the face's light
 _GENERIC_SKIN_REFERENCE = 165.0
+_GENERIC_SKIN_CHROMA = 0.35  # (max − min channel) / luma of typical skin
 
 
 def generic_inmouth_image(width: int = 240, height: int = 120, seed: int = 3) -> np.ndarray:
@@ -134,9 +135,14 @@ def fill_mouth(warped: np.ndarray, target_features: FaceFeatures,
         ring = mouth_mask(box.shape[:2], polygon - lo, 0)
         around = cv2.dilate(ring, np.ones((7, 7), np.uint8)) - ring
         if around.sum() > 0:
-            skin = float((_luma(box) * around).sum() / around.sum())
+            skin_rgb = (box * around[..., None]).sum((0, 1)) / around.sum()
+            skin = float(_luma(skin_rgb))
             # half-way (in log) to the face's light: teeth stay brighter than skin
             inside *= np.clip(np.sqrt(skin / _GENERIC_SKIN_REFERENCE), 0.5, 1.2)
+            # as colourful as the face: a grey photo gets a grey mouth
+            chroma = float(np.ptp(skin_rgb) / max(skin, 1.0))
+            luma = _luma(inside)[..., None]
+            inside = luma + (inside - luma) * np.clip(chroma / _GENERIC_SKIN_CHROMA, 0.0, 1.0)
     alpha = mouth_mask(box.shape[:2], polygon - lo, max(0.6, 0.015 * width))[..., None]
     box = box * (1 - alpha) + inside * alpha
     out[lo[1]:hi[1] + 1, lo[0]:hi[0] + 1] = np.clip(box + 0.5, 0, 255).astype(out.dtype)

@@ -328,6 +328,20 @@ class FixWarper:
         return cv2.remap(self.image, self._full_map(target), None, cv2.INTER_LINEAR,
                          borderMode=cv2.BORDER_REPLICATE)
 
+    def render(self, target: FaceFeatures, *, fill: bool = True,
+               mouth_image: np.ndarray | None = None, openness: float | None = None,
+               textures=()) -> np.ndarray:
+        """One FIX frame: the warp, the opened mouth filled (the character's in-mouth image, or
+        the generic one), then each (TextureChange, amount) in `textures` applied."""
+        from core.face.newareas import fill_mouth
+
+        out = self.warp(target)
+        if fill:
+            out = fill_mouth(out, target, mouth_image, openness)
+        for change, amount in textures:
+            out = change.apply(out, target, amount)
+        return out
+
 
 def _folded_nodes(D: np.ndarray, min_det: float) -> np.ndarray:
     """Nodes of grid cells whose mapped quad (identity + D, in cell units) has a corner with a

@@ -138,3 +138,18 @@ def test_completed_features_warp_without_folds(imm, subject):
     assert _jacobian_det(mx, my).min() > 0
     err = _landing_error(warper, base, target)
     assert err.mean() < 0.6 and np.percentile(err, 90) < 1.5, (err.mean(), np.percentile(err, 90))
+
+
+def test_render_combines_warp_fill_and_texture(imm):
+    from core.face.texture import TextureChange
+
+    img, base = imm_pair(imm, _stem(imm, "01", "1"))
+    _, opened = imm_pair(imm, _stem(imm, "01", "6"))
+    target = remove_rigid_motion(base, opened)
+    warper = FixWarper(img, base)
+    plain = warper.warp(target)
+    assert np.array_equal(warper.render(target, fill=False), plain)
+    filled = warper.render(target)
+    assert not np.array_equal(filled, plain)
+    change = TextureChange.learn(img, base, img, base, "frown")
+    assert np.array_equal(warper.render(target, textures=[(change, 0.0)]), filled)
