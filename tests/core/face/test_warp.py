@@ -153,3 +153,17 @@ def test_render_combines_warp_fill_and_texture(imm):
     assert not np.array_equal(filled, plain)
     change = TextureChange.learn(img, base, img, base, "frown")
     assert np.array_equal(warper.render(target, textures=[(change, 0.0)]), filled)
+
+
+def test_sizes_that_are_not_a_multiple_of_the_grid(imm):
+    img, base, target, _, _ = _case(imm, "07", "2")
+    k = 0.78125  # 640x480 -> 500x375
+    small = cv2.resize(img, (500, 375), interpolation=cv2.INTER_AREA)
+    sb, st = base.transformed(lambda p: p * k), target.transformed(lambda p: p * k)
+    for step in (6, 8):
+        warper = FixWarper(small, sb, grid_step=step)
+        mx, my = warper.backward_map(st)
+        assert mx.shape == (375, 500)
+        assert np.abs(mx[:, -1] - 499).max() < 1e-3 and np.abs(my[-1] - 374).max() < 1e-3
+        assert _landing_error(warper, sb, st).mean() < 0.6
+        assert warper.warp(st).shape == small.shape
