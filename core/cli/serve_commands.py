@@ -29,7 +29,8 @@ def _serve(args) -> int:
                 for sig in (signal.SIGINT, signal.SIGTERM)} if main else {}
     try:
         server = ShowFaceServer(character, host=args.host, port=args.port, size=args.size,
-                                generator=args.generator, limits=limits).start()
+                                generator=args.generator, limits=limits,
+                                allow_origins=tuple(args.allow_origin or ())).start()
         try:
             if not is_loopback(args.host):
                 print(f"showface: warning: listening on {args.host}, not only this machine: anyone "
@@ -56,4 +57,7 @@ def register(sub) -> None:
     p.add_argument("--generator", default="fix", help="video kernel: fix (default) or morph")
     p.add_argument("--max-kib", type=int, default=256,
                    help="the largest FML document accepted, in KiB (default 256)")
+    p.add_argument("--allow-origin", action="append", metavar="URL",
+                   help="let pages of this other site (e.g. https://example.org) use the player; "
+                        "repeatable (default: only the server's own page)")
     p.set_defaults(func=_serve)

@@ -52,8 +52,12 @@ def is_loopback(host: str) -> bool:
 
 class ShowFaceServer:
     def __init__(self, character, *, host: str = "127.0.0.1", port: int = 0, size: int = 256,
-                 generator: str = "fix", limits: Limits | None = None):
+                 generator: str = "fix", limits: Limits | None = None,
+                 allow_origins: tuple[str, ...] = ()):
+        """allow_origins: other sites' pages (e.g. "https://example.org") that may use the
+        player besides this server's own page."""
         self.character, self.host, self.port = character, host, int(port)
+        self.allow_origins = {o.rstrip("/") for o in allow_origins}
         self.size, self.generator = int(size), generator
         self.limits = limits or Limits()
         self.sessions: set[Session] = set()
@@ -134,7 +138,8 @@ class ShowFaceServer:
         path = request.path.split("?", 1)[0]
         if path == WS_PATH:
             origin = request.headers.get("Origin")
-            if origin is not None and origin.rstrip("/") != "http://" + request.headers.get("Host", ""):
+            own = "http://" + request.headers.get("Host", "")
+            if origin is not None and origin.rstrip("/") not in {own, *self.allow_origins}:
                 return connection.respond(http.HTTPStatus.FORBIDDEN,
                                           "WebSocket from another origin refused\n")
             return None  # go on with the handshake

@@ -52,6 +52,14 @@ class ShowFacePlayer extends EventTarget {
     return this._request("load", { fml, events, keep_position: !!keepPosition, name })
       .then((info) => { this.info = info; this._emit("loaded", info); return info; });
   }
+  // the thesis's Script Reader "from an Internet address": the browser fetches, the server
+  // only ever gets the text
+  loadFrom(url, options = {}) {
+    return fetch(url).then((r) => {
+      if (!r.ok) throw new Error(`${url}: HTTP ${r.status}`);
+      return r.text();
+    }).then((text) => this.load(text, options));
+  }
   play() {
     if (this.sound && this.info) this._context();   // made in the user's click: allowed to sound
     this._resumeAudio();

@@ -46,6 +46,8 @@ SCENARIO = """(async () => {
   $("fml").value = BAD; $("load").click();
   await until(() => $("error").textContent !== "");
   const errorText = $("error").textContent;
+  // from an address: the browser fetches, the server gets text (here not FML at all)
+  const viaUrl = await p.loadFrom("/showface.js").then(() => "loaded", (e) => e.message);
   // and the server keeps serving: load and play through the buttons
   $("fml").value = AFTER;
   const again = p.once("end");
@@ -53,7 +55,7 @@ SCENARIO = """(async () => {
   await p.once("loaded");
   $("play").click();
   const end2 = await again;
-  return {info, wait, set, end, stats, seen: first, errorText, errorAfter: $("error").textContent,
+  return {info, wait, set, end, stats, seen: first, errorText, viaUrl, errorAfter: $("error").textContent,
           end2, shades: shades.size, audioState: p.audioState,
           status: $("status").textContent};
 })()"""
@@ -97,6 +99,7 @@ def test_page_plays_a_story_with_an_event(server, browser, demo):
 
     assert r["shades"] > 10                                  # the canvas shows a face
     assert r["errorText"].startswith("<page>:2:6:") and "<smile>" in r["errorText"]
+    assert r["viaUrl"].startswith("<page>:1:1: malformed XML")
     assert r["errorAfter"] == "" and r["end2"]["shown"] > 5
     assert not browser.console_errors()
     rate = (r["stats"]["frames"] - 1) / ((r["stats"]["lastFrameAt"] - r["stats"]["firstFrameAt"]) / 1000)

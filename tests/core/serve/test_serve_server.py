@@ -213,3 +213,12 @@ def test_session_limit(demo):
                 second.recv(timeout=10)
         assert first.request("load", fml=SHORT)["ok"]
         first.close()
+
+
+def test_other_sites_only_when_allowed(demo):
+    with ShowFaceServer(demo, port=0, size=32, allow_origins=("http://app.example/",)) as server:
+        page = Page(server, origin="http://app.example")
+        assert page.request("load", fml=SHORT)["ok"]
+        page.close()
+        with pytest.raises(InvalidStatus):
+            Page(server, origin="http://other.example")
