@@ -22,11 +22,23 @@ def output_size(width: int, height: int, size: int) -> tuple[int, int]:
     return (max(2, int(round(width * scale / 2)) * 2), max(2, int(round(height * scale / 2)) * 2))
 
 
+# what the eye cannot tell apart: 4% of a viseme or expression, a quarter degree of head turn
+STEPS = {"visemes": 0.04, "expressions": 0.04, "head": 0.25, "faps": 16.0}
+
+
 def state_key(state: FaceState) -> tuple:
     def q(d, step):
         return tuple(sorted((k, round(v / step)) for k, v in d.items() if round(v / step)))
-    return (q(state.visemes, 0.02), q(state.expressions, 0.02), q(state.head, 0.2),
-            q({str(k): v for k, v in state.faps.items()}, 8.0))
+    return tuple(q(getattr(state, name), step) for name, step in STEPS.items())
+
+
+def snapped(state: FaceState) -> FaceState:
+    """The state on the key's grid: every state with one key renders to the very same frame,
+    whichever of them was rendered first (frames stay a pure function of time)."""
+    def q(d, step):
+        return {k: round(v / step) * step for k, v in d.items() if round(v / step)}
+    return FaceState(state.t_ms, *(q(getattr(state, n), s) for n, s in STEPS.items()),
+                     talks=state.talks, waiting=state.waiting)
 
 
 class BaseGenerator:
@@ -59,7 +71,7 @@ class BaseGenerator:
                 self._cache.move_to_end(key)
                 self.hits += 1
                 return frame
-        frame = self._render(state)
+        frame = self._render(snapped(state))
         frame.setflags(write=False)
         with self._lock:
             self.misses += 1
@@ -89,7 +101,7 @@ class BaseGenerator:
             if feats is not None:
                 self._targets.move_to_end(key)
                 return feats
-        feats = self._target(state)
+        feats = self._target(snapped(state))
         with self._lock:
             self._targets[key] = feats
             if len(self._targets) > 4 * self.cache_size:
