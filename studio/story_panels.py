@@ -112,12 +112,31 @@ class StoryPanels:
             self.window.show_error(exc, "Cannot save the story")
 
     def ask_save_as(self) -> None:
-        path, _ = QFileDialog.getSaveFileName(self.window, "Save the story", "", "FML stories (*.fml)")
+        folder = self.window.project.folder
+        start = str(folder / "stories" / "story.fml") if folder else ""
+        path, _ = QFileDialog.getSaveFileName(self.window, "Save the story", start, "FML stories (*.fml)")
         if path:
+            self.save_as(path)
+
+    def save_as(self, path) -> bool:
+        """Save the story to `path`; inside the project folder it is listed in the project."""
+        path = Path(path)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            self.window.status(f"saved {self.session.save(path)}")
+        except (ShowFaceError, OSError) as exc:
+            self.window.show_error(exc, "Cannot save the story")
+            return False
+        project = self.window.project
+        if project.folder is not None:
             try:
-                self.window.status(f"saved {self.session.save(path)}")
-            except (ShowFaceError, OSError) as exc:
-                self.window.show_error(exc, "Cannot save the story")
+                rel = path.resolve().relative_to(Path(project.folder).resolve()).as_posix()
+            except ValueError:
+                return True
+            if rel not in project.stories:
+                from core.project.commands import AddStory
+                self.window.push(AddStory(project, rel))
+        return True
 
     def show_export(self) -> ExportDialog:
         if self.export_dialog is None:

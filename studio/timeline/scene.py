@@ -267,6 +267,13 @@ class TimelineScene(QGraphicsScene):
     # ---- clicks on empty space: time, loop range, palette tool ------------------------------------
     def mousePressEvent(self, event) -> None:
         pos = event.scenePos()
+        if self.tool is not None and event.button() == Qt.MouseButton.LeftButton \
+                and pos.x() >= self.visible_left() + HEADER_W:
+            row = self.geometry.row_at(pos.y())
+            if row is not None:          # an armed palette tool places, even over a block
+                self.place(self.tool, self.geometry.t(pos.x()), row.lane)
+                event.accept()
+                return
         if pos.y() > self.visible_top() + RULER_H:
             event.ignore()
             super().mousePressEvent(event)      # a block or group takes it
@@ -280,11 +287,6 @@ class TimelineScene(QGraphicsScene):
                 self._ruler_drag = t
             else:
                 self.session.set_time(self._snap(t, None, True))
-            event.accept()
-            return
-        row = self.geometry.row_at(pos.y())
-        if self.tool is not None and row is not None:
-            self.place(self.tool, t, row.lane)
             event.accept()
             return
         self.session.select(None)

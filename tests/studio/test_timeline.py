@@ -154,3 +154,48 @@ def test_zoom_and_ruler_scrub(qtbot, panels):
     assert session.time_ms == pytest.approx(1000, abs=40)
     x = tl.scene.playhead.line().x1()
     assert x == pytest.approx(tl.scene.geometry.x(session.time_ms))
+
+
+def test_drop_from_palette_and_place_a_behaviour(qtbot, panels):
+    from PySide6.QtCore import QMimeData, QPointF
+    from PySide6.QtGui import QDropEvent
+    from studio.timeline.panel import MIME
+    tl, session = panels.timeline, panels.session
+    tl.scene.flush()
+    lane = next(r for r in tl.scene.geometry.rows if r.title == "mood = 0")
+    start = min(b.start_ms for b in session.layout().blocks if b.lane == lane.lane)
+    mime = QMimeData()
+    mime.setData(MIME, b"move:fap")
+    at = tl.view.mapFromScene(QPointF(tl.scene.geometry.x(start + 400), lane.top + lane.height / 2))
+    drop = QDropEvent(QPointF(at), Qt.DropAction.CopyAction, mime, Qt.MouseButton.LeftButton,
+                      Qt.KeyboardModifier.NoModifier)
+    tl.view.dropEvent(drop)
+    tl.scene.flush()
+    faps = [b for b in session.layout().blocks if b.kind == "fap"]
+    assert len(faps) == 1 and faps[0].lane == lane.lane
+    assert faps[0].start_ms == pytest.approx(start + 400, abs=41)
+    # a behaviour from the template menu, placed by a click in Act 2
+    tl._fill_behaviours()
+    action = next(a for a in tl.behaviour_menu.actions() if a.text() == "greet")
+    action.trigger()
+    assert tl.scene.tool == ("behaviour", "greet")
+    click(tl.view, tl.scene.geometry.x(2500), row_y(tl.scene, "speech"))
+    tl.scene.flush()
+    hellos = [b for b in session.layout().blocks if b.label == "Hello, everyone!"]
+    assert len(hellos) == 2 and not hellos[1].editable
+    assert hellos[1].start_ms == pytest.approx(2500, abs=41)
+    assert parse(panels.xml.editor.toPlainText()) == session.doc
+
+
+def test_save_story_into_the_project_and_reopen(qtbot, panels, window):
+    panels.timeline.scene.flush()
+    target = window.project.folder / "stories" / "hello.fml"
+    assert panels.save_as(target)
+    assert window.project.stories == ["stories/hello.fml"]
+    window.undo_stack.undo()                      # listing the story is an undoable step
+    assert window.project.stories == []
+    window.undo_stack.redo()
+    panels.new_story()
+    assert panels.session.doc.story.children == []
+    panels.project_changed(window.project)        # what opening the project does
+    assert panels.session.path == target and len(panels.session.doc.story.children) == 3
