@@ -11,8 +11,9 @@ import tempfile
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-from core.render.export import render_to_file
+from core.render.export import run_sinks
 from core.render.generators import make_generator
+from core.render.sinks import sink_for_path
 from core.render.speech_track import UtteranceCache
 from core.render.splitter import build_program
 from core.serve.protocol import Limits, pack_audio, pack_frame
@@ -46,19 +47,20 @@ def measure_bandwidth(fml_text: str, character, *, size: int = 256, events=None,
     from core.fml import parse
     limits = limits or Limits()
     doc = parse(fml_text, source="<story>")
+    gen = make_generator("fix", character, size)
+    # one program for both: the MP4 and the stream show the very same frames and sound
+    program = build_program(doc, UtteranceCache(character.voice()), events=events)
     with tempfile.TemporaryDirectory(dir=workdir) as tmp:
         out = Path(tmp) / "story.mp4"
-        result = render_to_file(doc, character, out, size=size, events=events)
+        run_sinks(program, gen, [sink_for_path(out)])
         mp4_bytes = out.stat().st_size
-    gen = make_generator("fix", character, size)
-    program = build_program(doc, UtteranceCache(character.voice()), events=events)
     video = audio = 0
     for i in range(program.frame_count):
         t = program.splitter.time_of(i)
         video += len(pack_frame(i, t, gen.render(program.splitter.state(t)), limits.jpeg_quality))
         audio += len(pack_audio(i, t, program.audio.block(i)))
     data = fml_text.encode("utf-8")
-    return Bandwidth(result.duration_ms / 1000.0, result.frames, size, len(data),
+    return Bandwidth(program.splitter.duration_ms / 1000.0, program.frame_count, size, len(data),
                      len(gzip.compress(data, 9)), mp4_bytes, video + audio, video, audio)
 
 

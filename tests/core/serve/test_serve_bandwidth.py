@@ -12,6 +12,6 @@ def test_fml_is_a_compact_encoding_of_the_animation(demo, assets, tmp_path):
     assert b.frames == round(b.duration_s * 25) and b.duration_s > 2
     assert b.fml_bytes * 50 < b.mp4_bytes            # FML bytes << MP4 bytes
     assert b.mp4_bytes < b.stream_bytes              # H.264 beats one JPEG a frame
-    assert b.stream_audio_bytes >= b.frames * (882 * 2 + 16)   # every frame's sound, s16
+    assert b.stream_audio_bytes == b.frames * (882 * 2 + 16)   # every frame's sound, s16
     assert b.per_second(b.fml_bytes) < 10_000 < b.per_second(b.mp4_bytes)
     assert list(tmp_path.iterdir()) == []            # the MP4 went away with its folder
