@@ -52,6 +52,12 @@ def _csv(text: str | None) -> list[str] | None:
     return [t.strip() for t in text.split(",") if t.strip()] if text else None
 
 
+def _command() -> str:
+    """The command line as typed (for the report), with the program's own name."""
+    return " ".join(["showface", *sys.argv[1:]]) if sys.argv and sys.argv[1:2] == ["eval"] \
+        else "showface eval"
+
+
 def _run(label, fn):
     bar = _Progress(label)
     try:
@@ -94,7 +100,7 @@ def _realism(args) -> int:
     data = _folder(args.data, "IMM data folder", "give the folder with NN-Kg.jpg and NN-Kg.asf")
     kw = _realism_kwargs(args)
     run = _run("eval realism", lambda p: run_realism(data, progress=p, note=p.note, **kw))
-    print(write_realism(args.output, run) / "report.md", file=sys.stderr)
+    print(write_realism(args.output, run, _command()) / "report.md", file=sys.stderr)
     return 0
 
 
@@ -105,7 +111,7 @@ def _lipsync(args) -> int:
                    "give the folder with video/ID.mpg and align/ID.align")
     kw = _lipsync_kwargs(args)
     run = _run("eval lipsync", lambda p: run_lipsync(data, progress=p, note=p.note, **kw))
-    print(write_lipsync(args.output, run) / "report.md", file=sys.stderr)
+    print(write_lipsync(args.output, run, _command()) / "report.md", file=sys.stderr)
     return 0
 
 
@@ -117,7 +123,7 @@ def _timeliness(args) -> int:
         raise ShowFaceError(f"--sizes {args.sizes}: each must be between 16 and 4096 pixels")
     run = _run("eval timeliness", lambda p: run_timeliness(sizes=sizes, quick=args.quick,
                                                            progress=p, note=p.note))
-    print(write_timeliness(args.output, run) / "report.md", file=sys.stderr)
+    print(write_timeliness(args.output, run, _command()) / "report.md", file=sys.stderr)
     return 0
 
 
@@ -139,7 +145,7 @@ def _all(args) -> int:
         t = run_timeliness(quick=args.quick, progress=scaled(p, 0.9, 1.0), note=p.note)
         return r, ls, t
     r, ls, t = _run("eval all", work)
-    print(write_all(args.output, r, ls, t) / "report.md", file=sys.stderr)
+    print(write_all(args.output, r, ls, t, _command()) / "report.md", file=sys.stderr)
     return 0
 
 

@@ -3,7 +3,9 @@ whole render compares with real time, with the machine described so the numbers 
 
 * fps: for each generator and output size, frames of new face states (viseme, expression and
   head turn weights all varying, so the frame cache never answers) per second of wall time,
-  after one warm-up pass over the key states (the morph's flows are made once per key state).
+  after one warm-up pass over the key states. The morph makes one optical flow per new key
+  state (dominant viseme with the expression and head turn), so varying states cost it a flow
+  a frame.
 * real-time factor: wall time of rendering the demo story to MP4 (with sound) / its duration;
   below 1 is faster than real time.
 """
@@ -64,6 +66,10 @@ def machine() -> dict:
         m["usable_cpus"] = len(os.sched_getaffinity(0))
     except AttributeError:
         m["usable_cpus"] = os.cpu_count()
+    try:  # the machine may be shared: how busy it was says how far to trust the numbers
+        m["load_average"] = [round(x, 2) for x in os.getloadavg()]
+    except (AttributeError, OSError):
+        m["load_average"] = None
     m["os"] = platform.platform()
     m["python"] = platform.python_version()
     m["numpy"] = np.__version__
