@@ -1,17 +1,22 @@
 """The audio kernel: the speech track cut into blocks of one video frame each (thesis eq. 5.1,
 AudioFrameSize = channels × sample size × samples per second / fps).
 
-At 22050 Hz and 25 fps a frame is 882 samples; where the division is not exact (e.g. 44100 Hz
-at 30 fps is exact, 22050 at 30 is 735, 22050 at 24 is 918.75) block i spans
-[round(i·sr/fps), round((i+1)·sr/fps)): the rounding is carried forward, never accumulated.
+At 22050 Hz and 25 fps a frame is 882 samples; where the division is not exact (22050 at 24 fps
+is 918.75) block i spans [floor(i·sr/fps), floor((i+1)·sr/fps)), computed exactly as
+core.speech.blocks does: the rounding is carried forward, never accumulated. Past the end of
+the track (a story waiting for an event) the blocks are silence.
 """
 from __future__ import annotations
 
 import numpy as np
 
+from core.speech.blocks import frame_rate
 
-def block_bounds(index: int, fps: int, sample_rate: int) -> tuple[int, int]:
-    return (int(round(index * sample_rate / fps)), int(round((index + 1) * sample_rate / fps)))
+
+def block_bounds(index: int, fps, sample_rate: int) -> tuple[int, int]:
+    rate = frame_rate(fps)
+    num, den = rate.numerator, rate.denominator
+    return ((index * sample_rate * den) // num, ((index + 1) * sample_rate * den) // num)
 
 
 class TrackAudioKernel:

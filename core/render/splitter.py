@@ -7,17 +7,18 @@ A story stopped at an `excl` with no event yet has `pending`; from its time on t
 from __future__ import annotations
 
 import dataclasses
-import math
 
 from core.fml.state import FaceState
 from core.render import parts
 from core.render.audio_kernel import TrackAudioKernel
 from core.render.idle import idle_motion
 from core.render.speech_track import SpeechTrack, UtteranceCache
+from core.speech.blocks import frame_count_ms
 
 
 def frame_count(duration_ms: float, fps: int) -> int:
-    return max(1, int(math.ceil(duration_ms * fps / 1000.0 - 1e-9)))
+    """Frames that start before the story ends (core.speech.blocks' count); at least one."""
+    return max(1, frame_count_ms(duration_ms, fps))
 
 
 class StorySplitter:
