@@ -76,6 +76,8 @@ class PlayerWidget(QWidget):
         self._player = player
         player.on_frame(self._frame_from_thread)
         player.on_end(self._bridge.ended.emit)
+        # deleted by its parent without a close: still end the playback threads
+        self.destroyed.connect(player.close)
 
     @property
     def player(self) -> Player:

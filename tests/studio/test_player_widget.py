@@ -142,3 +142,19 @@ def test_new_story_while_playing_keeps_the_time(qtbot, embedded):
     later = frames[n:]
     assert later and later[0].t_ms >= at
     assert "Goodbye" in _talks(later)
+
+
+def test_deleted_with_its_window_while_playing_ends_the_threads(qtbot):
+    window = QWidget()
+    player = PlayerWidget(window, character="demo", size=48, sound=False)
+    QVBoxLayout(window).addWidget(player)
+    window.show()
+    player.load(SHORT)
+    player.play()
+    qtbot.waitUntil(lambda: player.position_ms > 0, timeout=30000)
+    core_player = player.player
+    gone = []
+    player.destroyed.connect(lambda *_: gone.append(True))
+    window.deleteLater()
+    qtbot.waitUntil(lambda: gone, timeout=10000)
+    assert core_player.state == "stopped"        # and no thread is left (the autouse check)
