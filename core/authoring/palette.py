@@ -110,6 +110,45 @@ def add_block(doc: m.Document, lay: Layout, node: m.Node, t_ms: float, lane: str
     return AddNode(doc, doc.story, m.Act(children=[m.Par(children=[_timed(node, t_ms)])]))
 
 
+def _par_at(lay: Layout, t_ms: float, lane: str):
+    """The plain par a block dropped at t on `lane` goes into, and when it starts; else None."""
+    if lane != MAIN:
+        info = lay.lane(lane)
+        if info is None or not _plain_par(info.node):
+            return None
+        group = next((g for g in lay.groups if g.node is info.node), None)
+        return (info.node, group.start_ms) if group else None
+    pars = [g for g in lay.groups if g.lane == MAIN and _plain_par(g.node)
+            and g.start_ms <= t_ms <= g.end_ms]
+    if not pars:
+        return None
+    par = max(pars, key=lambda g: (g.depth, g.start_ms))
+    return par.node, par.start_ms
+
+
+def move_to_lane(doc: m.Document, lay: Layout, block, t_ms: float, lane: str) -> Command:
+    """Drag a block onto another lane (into an excl branch, or out of one): it moves into the
+    par playing there, starting at t."""
+    from core.authoring.block_edits import _editable
+    from core.authoring.commands import Batch
+    from core.fml.edits import MoveNode, SetAttribute
+    node = _editable(block)
+    target = _par_at(lay, t_ms, lane)
+    if target is None:
+        raise ShowFaceError("drop it where a <par> plays: that lane has none at this time",
+                            hint="a branch of a single move takes no second one; make it a par in the XML")
+    par, start = target
+    if any(c is node for c in par.children):
+        raise ShowFaceError("the block is already there")
+    commands: list[Command] = [MoveNode(doc, node, par)]
+    offset = round(max(0.0, t_ms - start))
+    commands.append(SetAttribute(doc, node, "begin", str(int(offset)) if offset else None))
+    for name in ("end", "ev_val"):
+        if getattr(node, name) is not None:
+            commands.append(SetAttribute(doc, node, name, None))
+    return Batch(f"move <{node.TAG}> to another lane", commands)
+
+
 def add_act(doc: m.Document) -> Command:
     """A new, empty act at the end of the story (with a par to drop blocks into)."""
     return AddNode(doc, doc.story, m.Act(children=[m.Par()]))

@@ -80,31 +80,39 @@ class BlockItem(LabelledRect):
             return
         self.controller.select(self.block)
         if self.block.editable:
-            self._drag = (self.edge_at(event.pos().x()), event.scenePos().x(), QRectF(self.rect()))
+            self._drag = (self.edge_at(event.pos().x()), event.scenePos().x(), QRectF(self.rect()),
+                          event.scenePos().y())
         event.accept()
 
     def mouseMoveEvent(self, event) -> None:
         if self._drag is None:
             return
-        mode, x0, rect = self._drag
+        mode, x0, rect, y0 = self._drag
         snapping = not (event.modifiers() & Qt.KeyboardModifier.AltModifier)
         start, end = self.controller.drag_times(self.block, mode, event.scenePos().x() - x0, snapping)
         g = self.controller.geometry
-        self.setRect(QRectF(g.x(start), rect.top(), max(2.0, g.x(end) - g.x(start)), rect.height()))
-        self.label.setPos(self.rect().left() + 3, rect.top() + 1)
+        top = rect.top() + (event.scenePos().y() - y0 if mode == "move" else 0.0)
+        self.setRect(QRectF(g.x(start), top, max(2.0, g.x(end) - g.x(start)), rect.height()))
+        self.label.setPos(self.rect().left() + 3, top + 1)
         self.controller.show_drag_time(start if mode != "end" else end)
 
     def mouseReleaseEvent(self, event) -> None:
         if self._drag is None:
             return
-        mode, x0, _rect = self._drag
+        mode, x0, _rect, y0 = self._drag
         self._drag = None
         dx = event.scenePos().x() - x0
-        if abs(dx) < 1.0:
-            return
+        if abs(dx) < 1.0 and abs(event.scenePos().y() - y0) < 1.0:
+            return                          # a click: the block is selected, nothing moved
         snapping = not (event.modifiers() & Qt.KeyboardModifier.AltModifier)
         start, end = self.controller.drag_times(self.block, mode, dx, snapping)
-        self.controller.commit_drag(self.block, mode, start, end)
+        row = self.controller.geometry.row_at(event.scenePos().y())
+        if mode == "move" and row is not None and row.lane != self.block.lane:
+            self.controller.commit_lane_move(self.block, start, row.lane)
+        elif abs(dx) >= 1.0:
+            self.controller.commit_drag(self.block, mode, start, end)
+        else:
+            self.controller.schedule()      # back in its place
 
 
 class GroupItem(LabelledRect):

@@ -14,7 +14,7 @@ from PySide6.QtWidgets import QGraphicsLineItem, QGraphicsRectItem, QGraphicsSce
 
 from core.authoring import block_edits as be
 from core.authoring.layout import MAIN, Block, Group
-from core.authoring.palette import add_block, new_behaviour, new_move
+from core.authoring.palette import add_block, move_to_lane, new_behaviour, new_move
 from core.authoring.snapping import snap, snap_span
 from core.errors import ShowFaceError
 from studio.timeline.geometry import HEADER_W, RULER_H, VISEME_H, GROUP_ROW, Geometry
@@ -258,6 +258,15 @@ class TimelineScene(QGraphicsScene):
             command = None
         if not self.session.push(command):
             self.schedule()      # put the block back where the document says
+
+    def commit_lane_move(self, block: Block, start: float, lane: str) -> None:
+        try:
+            command = move_to_lane(self.session.doc, self.layout, block, start, lane)
+        except ShowFaceError as exc:
+            self.session.tell(str(exc))
+            command = None
+        if not self.session.push(command):
+            self.schedule()
 
     def commit_group_move(self, group: Group, dx: float) -> None:
         start = self._snap(group.start_ms + dx / self.geometry.px_per_ms, None, True)

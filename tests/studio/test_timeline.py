@@ -199,3 +199,19 @@ def test_save_story_into_the_project_and_reopen(qtbot, panels, window):
     assert panels.session.doc.story.children == []
     panels.project_changed(window.project)        # what opening the project does
     assert panels.session.path == target and len(panels.session.doc.story.children) == 3
+
+
+def test_drag_a_block_into_a_branch_lane(qtbot, panels):
+    tl, session = panels.timeline, panels.session
+    tl.scene.flush()
+    expr = next(b for b in session.layout().blocks if "surprise" in b.label)
+    lane = next(r for r in tl.scene.geometry.rows if r.title == "mood = 1")
+    start = min(b.start_ms for b in session.layout().blocks if b.lane == lane.lane)
+    p = tl.block_point(expr.id)
+    target_x = tl.scene.geometry.x(start + 300) + (p.x() - tl.scene.geometry.x(expr.start_ms))
+    drag(tl.view, (p.x(), p.y()), (target_x, lane.top + lane.height - 8))
+    tl.scene.flush()
+    moved = next(b for b in session.layout().blocks if "surprise" in b.label)
+    assert moved.lane == lane.lane
+    assert moved.start_ms == pytest.approx(start + 300, abs=60)
+    assert parse(panels.xml.editor.toPlainText()) == session.doc

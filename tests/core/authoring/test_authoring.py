@@ -153,3 +153,26 @@ def test_replace_content_undo(demo):
     assert "Good night." in dumps(demo) and heard == ["edit XML"]
     stack.undo()
     assert dumps(demo) == before
+
+
+def test_move_a_block_into_a_branch_and_back(demo):
+    from core.authoring.palette import move_to_lane
+    stack = CommandStack()
+    before = dumps(demo)
+    lay = layout(demo)
+    lane = next(ln for ln in lay.lanes if ln.ev_val == "0")
+    start = min(b.start_ms for b in lay.blocks if b.lane == lane.key)
+    expr = _block(lay, "expr", "surprise")
+    stack.push(move_to_lane(demo, lay, expr, start + 200, lane.key))
+    alt = layout(demo, events=[("mood", "0", 0.0)])
+    moved = next(b for b in alt.blocks if "surprise" in b.label)
+    assert moved.lane == lane.key and moved.start_ms == pytest.approx(start + 200)
+    shown = [b for b in layout(demo).blocks if "surprise" in b.label]
+    assert [b.lane for b in shown] == [lane.key]          # drawn in its lane, not played (mood 1)
+    stack.push(move_to_lane(demo, alt, moved, 2000, MAIN))
+    back = _block(layout(demo), "expr", "surprise")
+    assert back.lane == MAIN and back.start_ms == pytest.approx(2000)
+    parse(dumps(demo))
+    while stack.undo():
+        pass
+    assert dumps(demo) == before
