@@ -156,5 +156,5 @@ def test_deleted_with_its_window_while_playing_ends_the_threads(qtbot):
     gone = []
     player.destroyed.connect(lambda *_: gone.append(True))
     window.deleteLater()
-    qtbot.waitUntil(lambda: gone, timeout=10000)
+    qtbot.waitUntil(lambda: bool(gone), timeout=10000)
     assert core_player.state == "stopped"        # and no thread is left (the autouse check)
