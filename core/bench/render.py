@@ -10,6 +10,7 @@ player does). `cold_x_realtime` adds the setup, as one `showface render` run pay
 """
 from __future__ import annotations
 
+import os
 import tempfile
 import time
 from pathlib import Path
@@ -78,6 +79,9 @@ def run(quick: bool = False) -> dict:
             result[f"{size}_cold_x_realtime"] = story_s / (full + setup)
             result[f"{size}_frame_cache_hits"] = gen.hits / max(1, gen.hits + gen.misses)
         result["story_s"] = story_s
+        result["sound_included"] = True
+        # the machine is shared: how busy it was, to read the ratios against
+        result["load_average_1min"] = os.getloadavg()[0]
         result["frames"] = program.frame_count
         result["goal_512_x_realtime"] = 10.0
         result["goal_512_met"] = result["512_x_realtime"] >= 10.0
