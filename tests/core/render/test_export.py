@@ -148,3 +148,16 @@ def test_morph_generator_renders_a_story(assets, demo, tmp_path, mp4):
                          generator="morph")
     frames = mp4(out)[0]
     assert len(frames) == res.frames and len({f.tobytes() for f in frames}) > 3
+
+
+def test_broken_character_folder_writes_nothing(assets, tmp_path, capsys):
+    import shutil
+    folder = tmp_path / "broken"
+    shutil.copytree(assets / "demo", folder)
+    (folder / "features.json").write_text('{"format": "showface.features/1", "lines": {"Lip": {}}}')
+    out = tmp_path / "out" / "a.mp4"
+    code = main(["render", str(assets / "stories" / "fig3-7-static.fml"), "-c", str(folder),
+                 "-o", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "features.json" in err and "unknown feature line 'Lip'" in err
+    assert not (tmp_path / "out").exists()
