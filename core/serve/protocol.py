@@ -40,6 +40,7 @@ _NAME = re.compile(r"[A-Za-z0-9_.\-]{1,64}")
 @dataclass(frozen=True)
 class Limits:
     max_fml_bytes: int = 256 * 1024        # one story, UTF-8
+    max_speech_chars: int = 20_000         # text to speak in one story (~20 minutes)
     rate: float = 20.0                     # request tokens refilled per second
     burst: float = 40.0                    # tokens a page may spend at once
     load_cost: float = 5.0                 # a load or an edit re-speaks the story: dearer

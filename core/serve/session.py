@@ -42,6 +42,7 @@ class Session:
         text = body["fml"]
         # parsed as text here: the reader would take a string without '<' for a file name
         doc = parse(text, source=name)
+        self._check_speech(doc, name)
         player = self.player
         was_playing, at = player.state == PLAYING, player.position_ms
         events = {str(k): str(v) for k, v in (body.get("events") or {}).items()}
@@ -52,6 +53,15 @@ class Session:
             if was_playing:
                 player.play()
         return self._info()
+
+    def _check_speech(self, doc, name: str) -> None:
+        # speaking is the dear part of a load (eSpeak runs before the first frame)
+        from core.fml import model as m
+        chars = sum(len(n.text or "") for n in doc.walk() if isinstance(n, m.Talk))
+        if chars > self.limits.max_speech_chars:
+            raise ShowFaceError(f"the story has {chars} characters to speak; this server speaks at "
+                                f"most {self.limits.max_speech_chars} a story", file=name,
+                                hint="send a shorter story")
 
     def _info(self) -> dict:
         p, prog = self.player, self.player.program

@@ -120,6 +120,9 @@ def test_size_limit(page, server):
     big = SHORT.replace("One two", "One two " * 40000)
     reply = page.request("load", fml=big)
     assert not reply["ok"] and "at most 262144" in reply["error"]
+    talky = SHORT.replace("One two", "One two " * 3000)
+    reply = page.request("load", fml=talky)
+    assert not reply["ok"] and "characters to speak" in reply["error"]
     page.ws.send(json.dumps({"id": 99, "type": "load", "fml": "x" * (server.limits.max_message_bytes + 1)}))
     with pytest.raises(ConnectionClosed) as closed:
         page.next_notice("reply")
