@@ -1,5 +1,5 @@
-"""The report's pictures, as PNG: matplotlib with the Agg backend (never a GUI), and photo
-strips composed with numpy/OpenCV."""
+"""The report's pictures, as PNG: matplotlib figures drawn by its Agg canvas (no pyplot, so no
+GUI backend and no global state is touched), and photo strips composed with numpy/OpenCV."""
 from __future__ import annotations
 
 from pathlib import Path
@@ -15,27 +15,26 @@ LABELS = {"real": "real video (detector)", "rendered": "rendered video (detector
           "animation": "animation's feature track"}
 
 
-def _pyplot():
-    import matplotlib
-    matplotlib.use("Agg", force=True)
-    import matplotlib.pyplot as plt
-    return plt
+def _figure(rows: int = 1, figsize=(6, 3)):
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+    from matplotlib.figure import Figure
+    fig = Figure(figsize=figsize)
+    FigureCanvasAgg(fig)
+    return fig, fig.subplots(rows, 1, squeeze=False)
 
 
 def _save(fig, path: Path) -> Path:
     import io
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=90, bbox_inches="tight")
-    _pyplot().close(fig)
     write_bytes_atomic(path, buf.getvalue())
     return path
 
 
 def per_person_bars(per_person: dict, path: Path, ylabel: str, title: str) -> Path:
     """One panel per state: per person, a bar per generator (per_person[state][gen][person])."""
-    plt = _pyplot()
     states = list(per_person)
-    fig, axes = plt.subplots(len(states), 1, figsize=(9, 2.4 * len(states)), squeeze=False)
+    fig, axes = _figure(len(states), (9, 2.4 * len(states)))
     for ax, s in zip(axes[:, 0], states):
         gens = list(per_person[s])
         people = list(per_person[s][gens[0]])
@@ -58,8 +57,7 @@ def per_person_bars(per_person: dict, path: Path, ylabel: str, title: str) -> Pa
 def curves(series: list[tuple[str, dict[str, np.ndarray]]], path: Path, ylabel: str,
            fps: float) -> Path:
     """One panel per clip, one line per named signal (per frame)."""
-    plt = _pyplot()
-    fig, axes = plt.subplots(len(series), 1, figsize=(9, 2.3 * len(series)), squeeze=False)
+    fig, axes = _figure(len(series), (9, 2.3 * len(series)))
     for ax, (title, signals) in zip(axes[:, 0], series):
         for name, y in signals.items():
             ax.plot(np.arange(len(y)) / fps, y, label=LABELS.get(name, name), color=COLOURS.get(name),
@@ -74,8 +72,8 @@ def curves(series: list[tuple[str, dict[str, np.ndarray]]], path: Path, ylabel: 
 
 
 def bars(values: dict[str, float], path: Path, ylabel: str, title: str) -> Path:
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6, 3))
+    fig, axes = _figure(1, (6, 3))
+    ax = axes[0, 0]
     ax.bar(list(values), list(values.values()), color="#1f77b4")
     for i, v in enumerate(values.values()):
         ax.text(i, v, f"{v:.1f}", ha="center", va="bottom", fontsize=8)
