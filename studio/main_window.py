@@ -39,6 +39,7 @@ class MainWindow(QMainWindow):
         self.runner = TaskRunner(self)
         self.messages: list[str] = []   # every error or warning shown, newest last
         self._recovered = False
+        self.auto_guess = True   # imported photos without features start from the automatic guess
         self.resize(1400, 880)
 
         self.editor = FeatureEditor(self)

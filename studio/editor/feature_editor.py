@@ -96,7 +96,7 @@ class FeatureEditor(QWidget):
         self.snap_action = act("Snap", "E", lambda: self.snap(False), "snap the selected line to edges")
         self.snap_all_action = act("Snap all", "Shift+E", lambda: self.snap(True), "snap every line to edges")
         self.mirror_action = act("Mirror", "M", self.mirror, "copy a left feature mirrored to the right")
-        self.detect_action = act("Guess", "D", self.detect, "automatic first guess of all features")
+        self.detect_action = act("Guess", "D", lambda: self.detect(), "automatic first guess of all features")
         self.regions_action = act("Regions", "R", self.canvas.set_show_regions,
                                   "show the facial regions and patches", checkable=True)
         self.fit_action = act("Fit", "F", self.canvas.fit, "fit the photo in the view")
@@ -229,16 +229,30 @@ class FeatureEditor(QWidget):
         self._replace({target: line}, f"mirror {name} to {target}")
         self.list.select_name(target)
 
-    def detect(self) -> None:
-        if self.photo is None:
+    def detect(self, image_id: str | None = None) -> int | None:
+        """Automatic first guess for a photo (the shown one by default), on the task runner.
+        The guess replaces the photo's lines and points in one undoable step."""
+        image_id = image_id or self.image_id
+        if image_id is None:
             self.window_.status("open a photo first")
-            return
-        original, photo = self._features(), self.photo
+            return None
+        project, image = self.project, self.project.image(image_id)
+        try:
+            photo = self.photo if image_id == self.image_id and self.photo is not None \
+                else read_rgb(project.path(image.image))
+        except ShowFaceError as exc:
+            self.window_.show_error(exc)
+            return None
+        original = image.features
 
         def done(found):
-            if found is None or original is not self._features():
-                return
-            self._replace(dict(found.lines), "automatic first guess", dict(found.points))
-            self.window_.status(f"first guess: {len(found.lines)} lines, {len(found.points)} points")
-        self.window_.runner.run("finding the face", marking_ops.detect, photo, on_done=done,
-                                on_error=self.window_.show_error)
+            if found is None or project is not self.project or image.features is not original:
+                return  # cancelled, or the photo is gone or was reloaded meanwhile
+            command = ReplaceLines(original, dict(found.lines), dict(found.points),
+                                   label=f"automatic first guess ({image_id})",
+                                   notify=self._notify(image_id))
+            self.window_.push(command)
+            self.window_.status(f"first guess for {image_id}: {len(found.lines)} lines, "
+                                f"{len(found.points)} points")
+        return self.window_.runner.run(f"finding the face in {image_id}", marking_ops.detect, photo,
+                                       on_done=done, on_error=self.window_.show_error)

@@ -17,6 +17,7 @@ from core.project.commands import AddImage, PutFtf, RemoveImage, SetState
 from core.project.learning import default_transitions, learn_jobs, learning_jobs
 from core.project.photos import PHOTO_SUFFIXES, import_photo
 from core.project.states import SUGGESTED_STATES
+from studio.editor import marking_ops
 
 TOTAL = len(LINE_NAMES) + len(POINT_NAMES)
 
@@ -165,6 +166,10 @@ class ImageSetsPanel(QWidget):
         finally:
             stack.endMacro()
         self.window_.status(f"imported {len(ids)} photo(s) into {set_name}")
+        if self.window_.auto_guess and marking_ops.available("detect"):
+            for image_id in ids:  # a new photo starts from the automatic guess
+                if not self.project.image(image_id).features.lines:
+                    self.window_.editor.detect(image_id)
         if ids:
             self.select(ids[0])
         return ids

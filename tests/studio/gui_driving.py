@@ -37,6 +37,7 @@ def make_window(qtbot, tmp_path, name="settings.ini"):
 
     window = MainWindow(QSettings(str(tmp_path / name), QSettings.Format.IniFormat), autosave_ms=3_600_000)
     window.ask_unsaved = lambda: "discard"
+    window.auto_guess = False  # tests start from unmarked photos; test_feature_editor turns it on
     window.ask_recover = lambda folder: True
     window.ask_salvage = lambda error: False
     qtbot.addWidget(window)

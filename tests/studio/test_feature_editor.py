@@ -150,3 +150,28 @@ def test_mirror_left_to_right(window, imm):
     assert window.editor.list.current_name() == "RightEyeTop"
     window.undo_stack.undo()
     assert features.lines["RightEyeTop"] == right_before
+
+
+def _can_detect() -> bool:
+    if not marking_ops.available("detect"):
+        return False
+    from core.face import detect
+    return detect.available()
+
+
+@pytest.mark.skipif(not _can_detect(), reason="dlib and its model are not installed (showface[detect])")
+def test_new_photo_starts_from_the_automatic_guess(window, plain_photo, imm, qtbot):
+    from core.face.imm import load_asf
+
+    window.auto_guess = True
+    with qtbot.waitSignal(window.runner.finished, timeout=60_000):
+        (image_id,) = window.images_panel.import_photos([plain_photo], "subject01")
+    features = window.project.image(image_id).features
+    assert {"LeftEyeTop", "RightEyeTop", "Nose", "HighLipTop", "Head"} <= set(features.lines)
+    truth = load_asf(imm / "01-1m.asf")  # where IMM's annotators put the eyes
+    for eye in ("LeftEyeTop", "RightEyeTop"):
+        guess, real = features.lines[eye].points.mean(axis=0), truth.lines[eye].points.mean(axis=0)
+        assert np.hypot(*(guess - real)) < 12
+    assert window.undo_stack.undoText().startswith("automatic first guess")
+    window.undo_stack.undo()
+    assert not features.lines
