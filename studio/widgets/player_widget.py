@@ -39,12 +39,14 @@ class PlayerWidget(QWidget):
     waitingForEvent = Signal(str)        # playing reached an excl that waits for this event
     errorOccurred = Signal(str)          # every error, raised to the caller or on a worker
     stateChanged = Signal(str)           # "playing", "paused", "stopped"
+    noticed = Signal(str)                # once a player: why it plays silently, when it does
 
     def __init__(self, parent=None, *, character=None, size: int = 256, generator: str = "fix",
                  sound: bool = True):
         super().__init__(parent)
         self._size, self._generator, self._sound = int(size), generator, sound
         self._player: Player | None = None
+        self._noticed = False
         self._image: QImage | None = None
         self._lock = threading.Lock()
         self._latest = None                # newest frame from the playback thread
@@ -73,7 +75,7 @@ class PlayerWidget(QWidget):
             return Player(char, size=self._size, generator=self._generator, sound=self._sound)
         player = self._reporting(make)
         self._close_player()
-        self._player = player
+        self._player, self._noticed = player, False
         player.on_frame(self._frame_from_thread)
         player.on_end(self._bridge.ended.emit)
         # deleted by its parent without a close: still end the playback threads
@@ -103,6 +105,9 @@ class PlayerWidget(QWidget):
     # ---- transport ------------------------------------------------------------------------
     def play(self) -> None:
         self._reporting(self.player.play)
+        if self._sound and self.sound_note and not self._noticed:
+            self._noticed = True
+            self.noticed.emit(self.sound_note)
         self._reported_error = None
         self._watch.start()
         self._state_changed()

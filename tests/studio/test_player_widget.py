@@ -158,3 +158,17 @@ def test_deleted_with_its_window_while_playing_ends_the_threads(qtbot):
     window.deleteLater()
     qtbot.waitUntil(lambda: bool(gone), timeout=10000)
     assert core_player.state == "stopped"        # and no thread is left (the autouse check)
+
+
+def test_silent_playback_says_why(qtbot):
+    from core.sound import sound_available
+    widget = PlayerWidget(character="demo", size=32, sound=True)
+    qtbot.addWidget(widget)
+    notes = []
+    widget.noticed.connect(notes.append)
+    widget.load(SHORT)
+    with qtbot.waitSignal(widget.finished, timeout=30000):
+        widget.play()
+    ok, why = sound_available()
+    assert notes == ([] if ok else [why]) and (widget.sound_note is None) == ok
+    widget.shutdown()

@@ -33,7 +33,8 @@ player.on("close", () => status("disconnected"));
 setInterval(() => {
   const s = player.stats;
   $("stats").textContent = `received ${s.frames} frames (${(s.frameBytes / 1024).toFixed(0)} KiB), ` +
-    `${s.audioBlocks} sound blocks (${(s.audioBytes / 1024).toFixed(0)} KiB)`;
+    `${s.audioBlocks} sound blocks (${(s.audioBytes / 1024).toFixed(0)} KiB), ` +
+    `${player.fps.toFixed(1)} frames/s, sound ${player.audioState}`;
 }, 500);
 
 $("load").onclick = () => run(player.load($("fml").value));

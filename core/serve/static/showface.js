@@ -60,6 +60,7 @@ class ShowFacePlayer extends EventTarget {
       return r.text();
     }).then((text) => this.load(text, options));
   }
+  createMedia(fml, options) { return this.load(fml, options); }   // the ActiveX control's name
   play() {
     if (this.sound && this.info) this._context();   // made in the user's click: allowed to sound
     this._resumeAudio();
@@ -153,6 +154,12 @@ class ShowFacePlayer extends EventTarget {
     this._audioTime = Math.max(this._audioTime, ctx.currentTime + this.lead);
     source.start(this._audioTime);
     this._audioTime += audio.duration;
+  }
+
+  // frames a second arriving at the page (over the frames received so far)
+  get fps() {
+    const s = this.stats;
+    return s.frames > 1 ? (s.frames - 1) / ((s.lastFrameAt - s.firstFrameAt) / 1000) : 0;
   }
 
   get audioState() { return this._audio ? this._audio.state : "none"; }

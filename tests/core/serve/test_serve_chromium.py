@@ -37,7 +37,7 @@ SCENARIO = """(async () => {
   await until(() => seen.filter((s) => s[0] === "v").length > wait.at_ms / 40 + 8);
   const set = await p.setEvent("user", 1);
   const end = await ended;
-  const stats = {...p.stats}, first = seen.slice();
+  const stats = {...p.stats, fps: p.fps}, first = seen.slice();
   await new Promise((ok) => setTimeout(ok, 300));   // the last frame is drawn `lead` later
   const img = $("face").getContext("2d").getImageData(0, 0, $("face").width, $("face").height).data;
   const shades = new Set();
@@ -102,7 +102,8 @@ def test_page_plays_a_story_with_an_event(server, browser, demo):
     assert r["viaUrl"].startswith("<page>:1:1: malformed XML")
     assert r["errorAfter"] == "" and r["end2"]["shown"] > 5
     assert not browser.console_errors()
-    rate = (r["stats"]["frames"] - 1) / ((r["stats"]["lastFrameAt"] - r["stats"]["firstFrameAt"]) / 1000)
+    rate = r["stats"]["fps"]
+    assert rate > 0
     print(f"\nframes delivered to the page: {rate:.1f} fps (story {fps} fps), "
           f"{r['stats']['frameBytes'] + r['stats']['audioBytes']} bytes, audio {r['audioState']}")
 
