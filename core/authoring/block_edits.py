@@ -138,3 +138,22 @@ def set_text(doc: m.Document, block: Block, text: str) -> Command:
 def set_repeat(doc: m.Document, node: m.Node, value: str | None) -> Command:
     value = value.strip() if value else None
     return SetAttribute(doc, node, "repeat", None if value in (None, "", "1") else value)
+
+
+def resize_group(doc: m.Document, group, new_end_ms: float) -> Command | None:
+    """Drag a container's end: its `duration` (one round's length: the whole divided by a
+    numeric repeat) or, when it has one, its `end`. Moves inside are never cut (SMIL)."""
+    node = group.node
+    if isinstance(node, m.Behaviour):
+        raise ShowFaceError("a behaviour lasts as long as its template's content")
+    count = v.repeat_count(node.repeat or "1")
+    if count is None or count < 1:
+        raise ShowFaceError(f"<{node.TAG} repeat=\"{node.repeat}\"> has no fixed length; set "
+                            "its duration in the properties instead")
+    new_end = max(group.start_ms + MIN_MS, new_end_ms)
+    if round(new_end) == round(group.end_ms):
+        return None
+    if node.end is not None:
+        origin = group.start_ms - (ms_attr(node, "begin") or 0.0)
+        return SetAttribute(doc, node, "end", fmt_ms(new_end - origin))
+    return SetAttribute(doc, node, "duration", fmt_ms((new_end - group.start_ms) / count))

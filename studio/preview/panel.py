@@ -13,7 +13,7 @@ import math
 import numpy as np
 
 from PySide6.QtCore import QObject, Qt, Signal
-from PySide6.QtGui import QPixmap
+from PySide6.QtGui import QAction, QKeySequence, QPixmap
 from PySide6.QtWidgets import (QCheckBox, QHBoxLayout, QLabel, QPushButton, QSizePolicy, QSlider,
                                QVBoxLayout, QWidget)
 
@@ -91,6 +91,13 @@ class PreviewPanel(QWidget):
         note = sound_available()[1]
         self.notice.setText(f"{note[0].upper()}{note[1:]}. Playing on silently." if note else "")
         self.notice.setVisible(bool(note))
+        for key, slot in (("Left", lambda: self.step(-1)), ("Right", lambda: self.step(1)),
+                          ("Home", self.stop)):
+            action = QAction(self)
+            action.setShortcut(QKeySequence(key))
+            action.setShortcutContext(Qt.ShortcutContext.WidgetWithChildrenShortcut)
+            action.triggered.connect(slot)
+            self.addAction(action)
         session.changed.connect(self._story_changed)
         session.events_changed.connect(self._story_changed)
         session.time_changed.connect(self._time_changed)

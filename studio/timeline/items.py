@@ -116,15 +116,29 @@ class BlockItem(LabelledRect):
 
 
 class GroupItem(LabelledRect):
+    """A seq, par, excl or behaviour: drag it to move its content, drag its end to set its length."""
+
     def __init__(self, controller, group, rect: QRectF):
         super().__init__(rect, GROUP_COLOR.get(group.kind, "#777"), group.label)
         self.controller, self.group = controller, group
         self.setZValue(1)
+        self.setAcceptHoverEvents(True)
         self._drag = None
         self.setToolTip(f"<{group.kind}> {group.path}")
 
     def movable(self) -> bool:
         return self.group.kind != "behaviour"
+
+    def edge_at(self, x: float) -> str:
+        r = self.rect()
+        if self.movable() and r.width() > 3 * EDGE_PX and r.right() - x < EDGE_PX:
+            return "end"
+        return "move"
+
+    def hoverMoveEvent(self, event) -> None:
+        edge = self.edge_at(event.pos().x())
+        self.setCursor(Qt.CursorShape.SizeHorCursor if edge == "end" else
+                       Qt.CursorShape.OpenHandCursor if self.movable() else Qt.CursorShape.ArrowCursor)
 
     def mousePressEvent(self, event) -> None:
         if event.button() != Qt.MouseButton.LeftButton:
@@ -132,21 +146,29 @@ class GroupItem(LabelledRect):
             return
         self.controller.select(self.group)
         if self.movable():
-            self._drag = (event.scenePos().x(), QRectF(self.rect()))
+            self._drag = (self.edge_at(event.pos().x()), event.scenePos().x(), QRectF(self.rect()))
         event.accept()
 
     def mouseMoveEvent(self, event) -> None:
         if self._drag is None:
             return
-        x0, rect = self._drag
-        self.setRect(rect.translated(event.scenePos().x() - x0, 0))
+        mode, x0, rect = self._drag
+        dx = event.scenePos().x() - x0
+        if mode == "end":
+            self.setRect(QRectF(rect.left(), rect.top(), max(4.0, rect.width() + dx), rect.height()))
+        else:
+            self.setRect(rect.translated(dx, 0))
         self.label.setPos(self.rect().left() + 3, rect.top() + 1)
 
     def mouseReleaseEvent(self, event) -> None:
         if self._drag is None:
             return
-        x0, _rect = self._drag
+        mode, x0, _rect = self._drag
         self._drag = None
         dx = event.scenePos().x() - x0
-        if abs(dx) >= 1.0:
+        if abs(dx) < 1.0:
+            return
+        if mode == "end":
+            self.controller.commit_group_resize(self.group, dx)
+        else:
             self.controller.commit_group_move(self.group, dx)

@@ -11,7 +11,7 @@ from PySide6.QtWidgets import (QCheckBox, QGraphicsView, QHBoxLayout, QMenu, QTo
                                QVBoxLayout, QWidget)
 
 from core.authoring import block_edits as be
-from core.authoring.layout import Block, Group
+from core.authoring.layout import Block, Group, Section
 from core.authoring.palette import KINDS, TITLES, add_act
 from core.errors import ShowFaceError
 from studio.timeline.scene import TimelineScene
@@ -116,7 +116,8 @@ class TimelinePanel(QWidget):
                 ("split", "Split", "S", self.split_selected),
                 ("delete", "Delete", QKeySequence.StandardKey.Delete, self.delete_selected),
                 ("zoom_in", "Zoom +", "Ctrl+=", lambda: self.view.zoom(1.25)),
-                ("zoom_out", "Zoom −", "Ctrl+-", lambda: self.view.zoom(0.8))):
+                ("zoom_out", "Zoom −", "Ctrl+-", lambda: self.view.zoom(0.8)),
+                ("fit", "Fit", "Ctrl+0", self.fit)):
             action = QAction(text, self)
             if shortcut:
                 action.setShortcut(QKeySequence(shortcut))
@@ -139,6 +140,14 @@ class TimelinePanel(QWidget):
         layout.addLayout(bar)
         layout.addWidget(self.view)
         self.scene.tool_used.connect(lambda: self.arm(None))
+
+    def fit(self) -> None:
+        """Zoom so that the whole story fills the view's width."""
+        from studio.timeline.geometry import HEADER_W
+        lay = self.session.layout()
+        width = max(200.0, self.view.viewport().width() - HEADER_W - 30)
+        g = self.scene.geometry
+        self.view.zoom(width / max(lay.duration_ms, 500.0) / g.px_per_ms)
 
     def arm(self, tool) -> None:
         self.scene.tool = tool
@@ -177,7 +186,7 @@ class TimelinePanel(QWidget):
         try:
             if isinstance(sel, Block):
                 command = be.delete_block(self.session.doc, sel)
-            elif isinstance(sel, Group):
+            elif isinstance(sel, (Group, Section)):
                 from core.fml.edits import RemoveNode
                 command = RemoveNode(self.session.doc, sel.node)
             else:

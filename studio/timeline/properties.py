@@ -9,7 +9,7 @@ from __future__ import annotations
 from PySide6.QtCore import QTimer
 from PySide6.QtWidgets import QComboBox, QFormLayout, QLabel, QLineEdit, QVBoxLayout, QWidget
 
-from core.authoring.layout import Block, Group
+from core.authoring.layout import Block, Group, Section
 from core.errors import ShowFaceError
 from core.fml import model as m
 from core.fml import values as v
@@ -57,6 +57,11 @@ class PropertiesPanel(QWidget):
             self.node = item.node
             where = "" if item.editable else " (from a template: these are the behaviour's)"
             self.title.setText(f"<b>{item.kind}</b> {item.start_ms / 1000:.2f}–{item.end_ms / 1000:.2f} s{where}")
+        elif isinstance(item, Section):
+            self.node = item.node
+            self.title.setText(f"<b>Act {item.act + 1}</b> {item.start_ms / 1000:.2f}–"
+                               f"{item.end_ms / 1000:.2f} s: {len(item.node.children)} item(s); "
+                               "Delete removes the act")
         elif isinstance(item, Group):
             self.node = item.node
             self.title.setText(f"<b>{item.kind}</b> {item.start_ms / 1000:.2f}–{item.end_ms / 1000:.2f} s")
@@ -74,6 +79,12 @@ class PropertiesPanel(QWidget):
             return
         if isinstance(node, m.Talk):
             self._add("text", node.text)
+            try:
+                natural = self.session.timing.duration_ms(node.text, node)
+                self.form.addRow("spoken", QLabel(f"{natural:.0f} ms as the voice says it; a "
+                                                  "duration stretches or squeezes it"))
+            except Exception:  # noqa: BLE001 - no voice: no hint
+                pass
         names = list(node.ATTRS)
         if isinstance(node, m.Behaviour):
             names += sorted(node.params)

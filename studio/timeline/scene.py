@@ -13,7 +13,7 @@ from PySide6.QtGui import QBrush, QColor, QFont, QPainter, QPen
 from PySide6.QtWidgets import QGraphicsLineItem, QGraphicsRectItem, QGraphicsScene, QGraphicsSimpleTextItem
 
 from core.authoring import block_edits as be
-from core.authoring.layout import MAIN, Block, Group
+from core.authoring.layout import MAIN, Block, Group, Section
 from core.authoring.palette import add_block, move_to_lane, new_behaviour, new_move
 from core.authoring.snapping import snap, snap_span
 from core.errors import ShowFaceError
@@ -199,10 +199,14 @@ class TimelineScene(QGraphicsScene):
         elif isinstance(sel, Group) and self.layout is not None:
             fresh = next((gr for gr in self.layout.groups if gr.path == sel.path), None)
             self.session.selection = fresh
+        elif isinstance(sel, Section) and self.layout is not None:
+            self.session.selection = next((sc for sc in self.layout.sections
+                                           if sc.node is sel.node), None)
         self._show_selection()
 
     def _show_selection(self) -> None:
         sel = self.session.selection
+        self.update()                       # the act band in the ruler
         for bid, item in self.block_items.items():
             item.set_selected_look(isinstance(sel, Block) and bid == sel.id)
         for item in self.group_items:
@@ -268,6 +272,16 @@ class TimelineScene(QGraphicsScene):
         if not self.session.push(command):
             self.schedule()
 
+    def commit_group_resize(self, group: Group, dx: float) -> None:
+        end = self._snap(group.end_ms + dx / self.geometry.px_per_ms, None, True)
+        try:
+            command = be.resize_group(self.session.doc, group, end)
+        except ShowFaceError as exc:
+            self.session.tell(str(exc))
+            command = None
+        if not self.session.push(command):
+            self.schedule()
+
     def commit_group_move(self, group: Group, dx: float) -> None:
         start = self._snap(group.start_ms + dx / self.geometry.px_per_ms, None, True)
         if not self.session.push(be.move_node(self.session.doc, group.node, group.start_ms, start)):
@@ -295,6 +309,11 @@ class TimelineScene(QGraphicsScene):
             if event.modifiers() & Qt.KeyboardModifier.ShiftModifier:
                 self._ruler_drag = t
             else:
+                if pos.y() < self.visible_top() + RULER_H - 16 and self.layout is not None:
+                    act = next((sc for sc in self.layout.sections
+                                if sc.start_ms <= t < max(sc.end_ms, sc.start_ms + 1)), None)
+                    if act is not None:      # the act band: select the act (Delete removes it)
+                        self.session.select(act)
                 self.session.set_time(self._snap(t, None, True))
             event.accept()
             return
@@ -374,8 +393,11 @@ class TimelineScene(QGraphicsScene):
                 painter.drawText(int(x) + 2, RULER_H - 4, f"{t / 1000:.0f}s · f{frame}")
             k += 1
         painter.setFont(QFont("Sans", 8, QFont.Weight.Bold))
+        selected = self.session.selection
         for section in (self.layout.sections if self.layout else []):
             x0, x1 = g.x(section.start_ms), g.x(section.end_ms)
+            if isinstance(selected, Section) and selected.path == section.path:
+                painter.fillRect(QRectF(x0, 0, max(2.0, x1 - x0), RULER_H - 16), QColor("#ffe98a"))
             painter.setPen(QPen(QColor("#9aa3ad")))
             painter.drawLine(int(x0), 0, int(x0), RULER_H - 16)
             painter.setPen(QPen(QColor("#333")))

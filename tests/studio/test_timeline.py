@@ -215,3 +215,29 @@ def test_drag_a_block_into_a_branch_lane(qtbot, panels):
     assert moved.lane == lane.lane
     assert moved.start_ms == pytest.approx(start + 300, abs=60)
     assert parse(panels.xml.editor.toPlainText()) == session.doc
+
+
+def test_acts_group_length_and_fit(qtbot, panels):
+    tl, session = panels.timeline, panels.session
+    tl.scene.flush()
+    acts = session.layout().sections
+    click(tl.view, tl.scene.geometry.x((acts[1].start_ms + acts[1].end_ms) / 2), 6)
+    assert session.selection.act == 1
+    assert "Act 2" in panels.properties.title.text()
+    tl.actions_["delete"].trigger()
+    tl.scene.flush()
+    assert len(session.layout().sections) == 2
+    assert not [b for b in session.layout().blocks if "ShowFace" in b.label]
+    panels.window.undo_stack.undo()
+    tl.scene.flush()
+    rep = next(gi for gi in tl.scene.group_items if "×2" in gi.group.label)
+    r = rep.rect()
+    g = tl.scene.geometry
+    drag(tl.view, (r.right() - 2, r.center().y()), (r.right() - 2 + 600 * g.px_per_ms, r.center().y()))
+    tl.scene.flush()
+    after = next(gr for gr in session.layout().groups if gr.path == rep.group.path)
+    assert after.end_ms - after.start_ms == pytest.approx(rep.group.end_ms - rep.group.start_ms + 600, abs=60)
+    assert after.node.duration is not None
+    tl.actions_["fit"].trigger()
+    end_x = g.x(session.layout().duration_ms)
+    assert tl.view.viewport().width() - 80 < end_x <= tl.view.viewport().width()

@@ -176,3 +176,20 @@ def test_move_a_block_into_a_branch_and_back(demo):
     while stack.undo():
         pass
     assert dumps(demo) == before
+
+
+def test_resize_group_sets_its_round_length(demo):
+    stack = CommandStack()
+    lay = layout(demo)
+    rep = next(g for g in lay.groups if g.label == "seq ×2")
+    stack.push(be.resize_group(demo, rep, rep.start_ms + 1600))
+    assert rep.node.duration == "800"                # two rounds of 800 ms
+    after = next(g for g in layout(demo).groups if g.path == rep.path)
+    assert after.end_ms - after.start_ms == pytest.approx(1600)
+    pitches = [b for b in layout(demo).blocks if "pitch" in b.label]
+    assert pitches[1].start_ms - pitches[0].start_ms == pytest.approx(800)
+    beh = next(g for g in lay.groups if g.kind == "behaviour")
+    with pytest.raises(ShowFaceError):
+        be.resize_group(demo, beh, beh.end_ms + 500)
+    stack.undo()
+    assert rep.node.duration is None
