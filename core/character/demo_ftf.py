@@ -60,11 +60,16 @@ def imm_ftfs(imm: Path):
     """expr:smile and the head turns from the IMM pairs. A turn keeps the head's motion: its
     rigid part is the turn itself, which removing it (as for an expression) would cancel."""
     from core.face.ftf import learn
-    for state, k, rigid in (("expr:smile", 2, "similarity"), ("head:yaw-30", 3, None),
-                            ("head:yaw+30", 4, None)):
-        pairs, names = _imm_pairs(imm, k)
-        yield (learn(pairs, state, models=names, rigid=rigid),
-               f"learned: {len(pairs)} IMM pairs" + ("" if rigid else ", head motion kept"))
+    pairs, names = _imm_pairs(imm, 2)
+    yield learn(pairs, "expr:smile", models=names), f"learned: {len(pairs)} IMM pairs"
+    right, right_names = _imm_pairs(imm, 3)
+    left, left_names = _imm_pairs(imm, 4)
+    # each turn also learns from the mirror image of the other one: what is not a turn (people
+    # shift in their chair between shots) then cancels
+    for state, pairs, names, other in (("head:yaw-30", right, right_names, left),
+                                       ("head:yaw+30", left, left_names, right)):
+        yield (learn(pairs, state, models=names, rigid=None, mirrored_pairs=other),
+               f"learned: {len(pairs)} IMM pairs + {len(other)} mirrored, head motion kept")
 
 
 # ---- GRID ------------------------------------------------------------------------------------
