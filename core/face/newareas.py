@@ -162,19 +162,25 @@ def stretch_mask(map_x: np.ndarray, map_y: np.ndarray, threshold: float = 0.6,
 
 
 def enhance_hidden_side(warped: np.ndarray, map_x: np.ndarray, map_y: np.ndarray,
-                        target: FaceFeatures, second_image: np.ndarray,
-                        second_features: FaceFeatures, threshold: float = 0.6,
-                        grid_step: int = 8) -> tuple[np.ndarray, np.ndarray]:
+                        target: FaceFeatures, second_image, second_features: FaceFeatures | None = None,
+                        threshold: float = 0.6, grid_step: int = 8) -> tuple[np.ndarray, np.ndarray]:
     """Repair the stretched (newly appeared) areas of a primary warp from a second photo.
 
     warped, map_x, map_y: the primary warp of the base photo to `target` and its backward map.
     The second photo (e.g. the head turned, with the hidden side in view) is warped to the same
     target and used only where the primary warp stretches (§4.5.3, the "enhance" alternative).
+    second_image is the photo (with second_features) or a ready FixWarper of it.
     Returns (image, mask used).
     """
     from core.face.warp import FixWarper  # a late import: warp does not need this module
 
-    second = FixWarper(second_image, second_features, grid_step).warp(target)
+    if isinstance(second_image, FixWarper):
+        second_warper = second_image
+    else:
+        if second_features is None:
+            raise ShowFaceError("the second photo needs its features to be warped")
+        second_warper = FixWarper(second_image, second_features, grid_step)
+    second = second_warper.warp(target)
     mask = stretch_mask(map_x, map_y, threshold)[..., None]
     out = warped.astype(np.float32) * (1 - mask) + second.astype(np.float32) * mask
     return np.clip(out + 0.5, 0, 255).astype(warped.dtype), mask[..., 0]

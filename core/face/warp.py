@@ -330,12 +330,18 @@ class FixWarper:
 
     def render(self, target: FaceFeatures, *, fill: bool = True,
                mouth_image: np.ndarray | None = None, openness: float | None = None,
-               textures=()) -> np.ndarray:
-        """One FIX frame: the warp, the opened mouth filled (the character's in-mouth image, or
-        the generic one), then each (TextureChange, amount) in `textures` applied."""
-        from core.face.newareas import fill_mouth
+               textures=(), enhance: "FixWarper | None" = None) -> np.ndarray:
+        """One FIX frame: the warp, its stretched (newly appeared) areas taken from `enhance` (a
+        FixWarper of a second photo, e.g. the head turned) when given, the opened mouth filled
+        (the character's in-mouth image, or the generic one), then each (TextureChange,
+        amount) in `textures` applied."""
+        from core.face.newareas import enhance_hidden_side, fill_mouth
 
-        out = self.warp(target)
+        full = self._full_map(target)
+        out = cv2.remap(self.image, full, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        if enhance is not None:
+            out, _ = enhance_hidden_side(out, np.ascontiguousarray(full[..., 0]),
+                                         np.ascontiguousarray(full[..., 1]), target, enhance)
         if fill:
             out = fill_mouth(out, target, mouth_image, openness)
         for change, amount in textures:

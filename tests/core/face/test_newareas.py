@@ -104,3 +104,8 @@ def test_turn_stretches_the_appearing_side_and_a_second_photo_repairs_it(imm):
     err = lambda a: np.abs(a[sel].astype(float) - turned_photo[sel].astype(float)).mean()
     assert err(enhanced) < 0.7 * err(warped)
     assert np.array_equal(enhanced[used == 0], warped[used == 0])
+    second = FixWarper(turned_photo, turned)
+    assert np.array_equal(enhance_hidden_side(warped, mx, my, turned, second)[0], enhanced)
+    assert np.array_equal(warper.render(turned, enhance=second, fill=False), enhanced)
+    with pytest.raises(ShowFaceError):
+        enhance_hidden_side(warped, mx, my, turned, turned_photo)
