@@ -159,3 +159,26 @@ def test_an_edit_that_breaks_the_story_keeps_the_last_good_one(player):
     doc.changed("expr val")
     assert player.edit_error is None and player.program is not good
     assert player.state_at(400).expressions["smile"] > 0.5
+
+
+def test_a_slow_generator_drops_frames_never_sound(demo, monkeypatch):
+    """Frames made at ~13 a second for a 25 fps story: late frames are dropped, and every
+    audio block is still delivered, in order."""
+    p = Player(demo, size=32, sound=False, workers=2)
+    real = p.generator.render
+
+    def slow(state):
+        time.sleep(0.15)
+        return real(state)
+    monkeypatch.setattr(p.generator, "render", slow)
+    shown, blocks = [], []
+    p.on_frame(lambda f: shown.append(f.index))
+    p.on_audio(lambda i, b: blocks.append(i))
+    p.load("<fml><story><act><talk>One two three four five six</talk></act></story></fml>")
+    p.play()
+    assert p.wait(60)
+    n = p.program.frame_count
+    assert p.dropped > 0 and len(shown) + p.dropped == n
+    assert shown == sorted(shown)
+    assert blocks == list(range(n))
+    p.close()
