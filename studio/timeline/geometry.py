@@ -5,7 +5,7 @@ from dataclasses import dataclass, field
 
 from core.authoring.layout import MAIN, TRACKS, Layout
 
-HEADER_W = 130.0
+HEADER_W = 160.0
 RULER_H = 34.0
 GROUP_ROW = 15.0
 TRACK_H = {"speech": 74.0, "expression": 28.0, "head": 28.0, "fap": 28.0}
