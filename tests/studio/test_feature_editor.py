@@ -50,6 +50,14 @@ def test_mark_drag_undo_redo(window, plain_photo):
     click(editor.canvas, *mid, button=Qt.MouseButton.RightButton)
     assert len(features.lines["Nose"].points) == 3
     assert window.modified
+    assert window.images_panel.tree.currentItem().text(2).startswith("1/")
+
+    # the model changing (undo) updates the widgets: the tick, the drawing, the tree's count
+    while window.undo_stack.canUndo() and "Nose" in features.lines:
+        window.undo_stack.undo()
+    assert "\u2713 Nose" not in [editor.list.item(i).text() for i in range(editor.list.count())]
+    assert editor.canvas._items["Nose"].items == []
+    assert window.images_panel.tree.currentItem().text(2).startswith("0/")
 
 
 def test_named_point_and_selection_from_canvas(window, plain_photo):

@@ -74,7 +74,11 @@ def test_save_close_reopen_finds_everything(window, qtbot, tmp_path, imm):
     features = window.project.image(neutral_id).features
     window.push(MovePoint(features, PointRef("Chin"), features.points["Chin"] + (3, 4)))
     window.images_panel.select(smile_id)
-    window.images_panel.tag("expr:smile")
+    window.images_panel.state.setCurrentText("head:yaw+30")
+    window.images_panel.tag_button.click()
+    assert window.images_panel.tree.currentItem().text(1) == "head:yaw+30"
+    window.undo_stack.undo()
+    assert window.images_panel.tree.currentItem().text(1) == "expr:smile"
     assert window.save() and not window.modified
     folder = window.project.folder
     expected = {im.id: (im.state, im.features.copy()) for im in window.project.images()}
