@@ -154,6 +154,14 @@ def derived(neutral: FaceFeatures, kind: str, name: str, state: str):
     return learn_pair(neutral, dst, state, rigid=None, model="MPEG-4 FAP semantics")
 
 
+SILENCE_NOTE = "NULL (silence) is the neutral face: a zero mapping, so the library has all 11"
+
+
+def silence(neutral: FaceFeatures):
+    from core.face.ftf import learn_pair
+    return learn_pair(neutral, neutral, "viseme:NULL", rigid=None, model="neutral")
+
+
 # ---- the library -----------------------------------------------------------------------------
 def build_library(ftf_dir: Path, data: Path) -> dict:
     from core.character.build_demo import detect_features
@@ -182,6 +190,7 @@ def build_library(ftf_dir: Path, data: Path) -> dict:
         save_ftf(ftf_dir, ftf, note)
         summary[ftf.state] = source
 
+    save(silence(neutral), "the neutral face itself", SILENCE_NOTE)
     open_pairs, open_names = imm_open_mouth_pairs(imm) if imm.is_dir() else ([], [])
     for vis in THESIS_VISEMES:
         state = f"viseme:{vis}"

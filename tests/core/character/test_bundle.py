@@ -29,7 +29,7 @@ def test_demo_character_loads(assets):
 def test_demo_library_has_every_state_it_needs(assets):
     from core.character.ftf_library import load_library
     lib = load_library(load_character("demo"))
-    needed = [f"viseme:{v}" for v in ("A", "a", "E", "e", "i", "m", "n", "o", "u", "v")]
+    needed = [f"viseme:{v}" for v in ("A", "a", "E", "e", "i", "m", "n", "o", "u", "v", "NULL")]
     needed += [f"expr:{e}" for e in ("smile", "anger", "surprise", "sadness", "fear", "disgust")]
     needed += ["head:yaw+30", "head:yaw-30"]
     assert [k for k in needed if k not in lib] == []
