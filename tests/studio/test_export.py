@@ -61,3 +61,25 @@ def test_export_fml_and_cancel(qtbot, panels, tmp_path):
     qtbot.waitUntil(lambda: not panels.window.runner.busy, timeout=30_000)
     assert not (tmp_path / "frames").exists() or dialog.outcome is not None
     dialog.close()
+
+
+def test_export_wav_and_fap(qtbot, panels, tmp_path):
+    import wave
+
+    from core.fml.fap_file import read
+    panels.session.set_event("mood", "0", 0.0)
+    dialog = panels.show_export()
+    results = {}
+    for name, out in (("WAV sound", tmp_path / "story.wav"), ("MPEG-4 FAP (.fap)", tmp_path / "story.fap")):
+        dialog.choose(name, out, size=64, fps=30)
+        dialog.export_button.click()
+        qtbot.waitUntil(lambda: dialog.outcome is not None or dialog.error is not None, timeout=60_000)
+        assert dialog.error is None, dialog.error
+        results[name] = dialog.outcome
+    with wave.open(str(tmp_path / "story.wav")) as w:
+        seconds = w.getnframes() / w.getframerate()
+    assert seconds == pytest.approx(results["WAV sound"].duration_ms / 1000, abs=0.1)
+    fap = read(tmp_path / "story.fap")
+    assert fap.fps == 30 and len(fap.frames) == results["MPEG-4 FAP (.fap)"].frames
+    assert any(1 in f.values for f in fap.frames)          # the visemes of the talks
+    dialog.close()
