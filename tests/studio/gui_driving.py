@@ -32,10 +32,10 @@ def drag(view, start, end, steps=4):
     send_mouse(view, QEvent.Type.MouseButtonRelease, *end)
 
 
-def make_window(qtbot, tmp_path, name="settings.ini"):
+def make_window(qtbot, tmp_path, name="settings.ini", autosave_ms=3_600_000):
     from studio.main_window import MainWindow
 
-    window = MainWindow(QSettings(str(tmp_path / name), QSettings.Format.IniFormat), autosave_ms=3_600_000)
+    window = MainWindow(QSettings(str(tmp_path / name), QSettings.Format.IniFormat), autosave_ms=autosave_ms)
     window.ask_unsaved = lambda: "discard"
     window.auto_guess = False  # tests start from unmarked photos; test_feature_editor turns it on
     window.ask_recover = lambda folder: True

@@ -171,3 +171,17 @@ def test_learn_from_another_state_and_photo_stepping(window, qtbot, imm):
     assert window.editor.image_id == smile_id and "expr:smile" in window.editor.header.text()
     panel.step(1)
     assert window.editor.image_id == neutral_id
+
+
+def test_autosave_timer_and_save_as(qtbot, tmp_path, imm):
+    window = make_window(qtbot, tmp_path, "timer.ini", autosave_ms=50)
+    window.new_project(tmp_path / "first")
+    neutral_id, _smile = _import_pair(window, imm)
+    qtbot.waitUntil(lambda: store.has_recovery(tmp_path / "first"), timeout=5000)
+    assert window.save_as(tmp_path / "second") and not window.modified
+    assert window.project.folder == tmp_path / "second"
+    assert not store.has_recovery(tmp_path / "first")
+    again = store.load(tmp_path / "second")
+    assert [im.id for im in again.images()] == [im.id for im in window.project.images()]
+    assert (tmp_path / "second" / again.image(neutral_id).image).is_file()
+    assert window.windowTitle().endswith(str(tmp_path / "second"))
