@@ -6,10 +6,12 @@ from __future__ import annotations
 import hashlib
 
 from PySide6.QtCore import Qt
-from PySide6.QtWidgets import (QCheckBox, QComboBox, QGridLayout, QHBoxLayout, QLabel, QScrollArea, QSlider,
-                               QSplitter, QVBoxLayout, QWidget)
+from PySide6.QtGui import QCursor
+from PySide6.QtWidgets import (QCheckBox, QComboBox, QGridLayout, QHBoxLayout, QLabel, QMenu,
+                               QPushButton, QScrollArea, QSlider, QSplitter, QVBoxLayout, QWidget)
 
 from core.errors import ShowFaceError
+from core.project.commands import PutFtf
 from core.project.photos import read_rgb
 from studio.editor.feature_items import FeatureItems
 from studio.editor.photo_view import PhotoView
@@ -47,6 +49,9 @@ class FtfTester(QWidget):
         left.addWidget(self.base)
         left.addWidget(QLabel("FTF amounts (%)"))
         left.addWidget(scroll, 1)
+        self.reset_button = QPushButton("All amounts to 0")
+        self.reset_button.clicked.connect(self.reset_amounts)
+        left.addWidget(self.reset_button)
         self.show_features = QCheckBox("Draw the transformed features")
         self.show_features.setChecked(True)
         self.show_features.toggled.connect(self._overlay_visible)
@@ -117,7 +122,14 @@ class FtfTester(QWidget):
             value = QLabel(f"{slider.value()}")
             value.setMinimumWidth(30)
             slider.valueChanged.connect(lambda v, lab=value: (lab.setText(str(v)), self.update_result()))
-            self.slider_grid.addWidget(QLabel(name), row, 0)
+            label = QLabel(name)
+            ftf = self.project.ftfs[name]
+            label.setToolTip(f"{getattr(ftf, 'from_state', '?')} → {getattr(ftf, 'state', name)}, "
+                             f"learned from {', '.join(getattr(ftf, 'models', [])) or 'unknown'}"
+                             "\nright-click to remove it from the library")
+            label.setContextMenuPolicy(Qt.ContextMenuPolicy.CustomContextMenu)
+            label.customContextMenuRequested.connect(lambda _pos, n=name: self._ask_remove(n))
+            self.slider_grid.addWidget(label, row, 0)
             self.slider_grid.addWidget(slider, row, 1)
             self.slider_grid.addWidget(value, row, 2)
             self.sliders[name], self.values[name] = slider, value
@@ -136,6 +148,21 @@ class FtfTester(QWidget):
 
     def set_amount(self, name: str, percent: int) -> None:
         self.sliders[name].setValue(percent)
+
+    def reset_amounts(self) -> None:
+        for slider in self.sliders.values():
+            slider.blockSignals(True)  # one transform for all, not one per slider
+            slider.setValue(0)
+            slider.blockSignals(False)
+        for name, label in self.values.items():
+            label.setText("0")
+        self.update_result()
+
+    def _ask_remove(self, name: str) -> None:
+        menu = QMenu(self)
+        menu.addAction(f"Remove {name} from the library",
+                       lambda: self.window_.push(PutFtf(self.project, name, None)))
+        menu.popup(QCursor.pos())
 
     # --- the live transform ----------------------------------------------------------------------
     def _base_key(self, image_id: str) -> tuple:

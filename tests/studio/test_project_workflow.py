@@ -50,6 +50,17 @@ def test_learn_then_slider_changes_the_photo(window, qtbot, imm):
     assert not np.allclose(moved.features.lines["HighLipTop"].points, base.lines["HighLipTop"].points)
     assert tester.target_caption.text().startswith("real expr:smile")
 
+    with qtbot.waitSignal(tester.slicer.ready, timeout=30_000):
+        tester.reset_button.click()
+    tester.slicer.force_sync()
+    assert np.allclose(tester.last_result.features.all_points(), base.all_points())
+    # removing the FTF from the library (undoably) removes its slider
+    from core.project.commands import PutFtf
+    window.push(PutFtf(window.project, "expr:smile", None))
+    assert tester.sliders == {}
+    window.undo_stack.undo()
+    assert list(tester.sliders) == ["expr:smile"]
+
 
 def test_newer_request_wins(window, qtbot, imm):
     neutral_id, _smile = _import_pair(window, imm)
