@@ -14,10 +14,11 @@ import numpy as np
 
 from PySide6.QtCore import QObject, Qt, Signal
 from PySide6.QtGui import QAction, QKeySequence, QPixmap
-from PySide6.QtWidgets import (QCheckBox, QHBoxLayout, QLabel, QPushButton, QSizePolicy, QSlider,
-                               QVBoxLayout, QWidget)
+from PySide6.QtWidgets import (QCheckBox, QComboBox, QHBoxLayout, QLabel, QLineEdit, QPushButton,
+                               QSizePolicy, QSlider, QVBoxLayout, QWidget)
 
 from core.authoring.layout import Block, Group
+from core.errors import ShowFaceError
 from studio.preview.slicer import PreviewSlicer
 from studio.qimage import rgb_to_qimage
 
@@ -75,6 +76,7 @@ class PreviewPanel(QWidget):
         self.notice.setStyleSheet("color: #a65b00;")
         self.events_row = QHBoxLayout()
         self.event_buttons: dict[tuple[str, str], QPushButton] = {}
+        self._event_names: list[str] = []
         transport = QHBoxLayout()
         for w in (self.play_button, self.stop_button, self.back_button, self.next_button,
                   self.loop_box, self.face_box):
@@ -151,8 +153,9 @@ class PreviewPanel(QWidget):
     def _update_events(self) -> None:
         choices = self.session.event_choices()
         wanted = [(name, value) for name, values in choices.items() for value in values]
-        if wanted == list(self.event_buttons):
+        if wanted == list(self.event_buttons) and list(choices) == self._event_names:
             return
+        self._event_names = list(choices)
         while self.events_row.count():
             item = self.events_row.takeAt(0)
             if item.widget():
@@ -167,7 +170,16 @@ class PreviewPanel(QWidget):
             button.clicked.connect(lambda _c=False, n=name, v=value: self.fire(n, v))
             self.events_row.addWidget(button)
             self.event_buttons[(name, value)] = button
-        if wanted:
+        if choices:                    # any value, for loops counted by an event and the like
+            self.event_name = QComboBox()
+            self.event_name.addItems(list(choices))
+            self.event_value = QLineEdit()
+            self.event_value.setPlaceholderText("value")
+            self.event_value.setMaximumWidth(70)
+            self.event_value.returnPressed.connect(self._set_typed_event)
+            self.events_row.addWidget(self.event_name)
+            self.events_row.addWidget(self.event_value)
+        if wanted or choices:
             reset = QPushButton("Reset events")
             reset.clicked.connect(self.session.clear_events)
             self.events_row.addWidget(reset)
@@ -307,7 +319,16 @@ class PreviewPanel(QWidget):
         self.session.set_time(self.session.duration_ms)
 
     def fire(self, name: str, value: str) -> None:
-        self.session.set_event(name, value)
+        try:
+            self.session.set_event(name, value)
+        except ShowFaceError as exc:
+            self.session.tell(str(exc))
+
+    def _set_typed_event(self) -> None:
+        value = self.event_value.text().strip()
+        if value:
+            self.fire(self.event_name.currentText(), value)
+            self.event_value.clear()
 
     def shutdown(self) -> None:
         if self.session.has_player:

@@ -94,3 +94,22 @@ def test_sound_notice_without_portaudio(qtbot, panels):
         assert not notice.isVisibleTo(panels.preview)
     else:
         assert notice.isVisibleTo(panels.preview) and "silently" in notice.text() and why[1:] in notice.text()
+
+
+def test_typed_event_value_and_a_loop_event(qtbot, panels, assets):
+    panels.open_story(assets / "stories" / "fig3-8-events.fml")
+    preview, session = panels.preview, panels.session
+    assert ("quit", "0") in preview.event_buttons and ("select", "2") in preview.event_buttons
+    pending = session.layout().pending
+    assert pending["event"] == "select"
+    session.set_time(pending["at_ms"])
+    preview.event_name.setCurrentText("select")
+    preview.event_value.setText("1")
+    preview.event_value.returnPressed.emit()
+    assert session.events == [("select", "1", pending["at_ms"])]
+    lanes = {ln.ev_val: ln.state for ln in session.layout().lanes}
+    assert lanes["1"] == "taken"
+    preview.event_value.setText("nonsense")           # quit is a loop count: refused, told
+    preview.event_name.setCurrentText("quit")
+    preview.event_value.returnPressed.emit()
+    assert len(session.events) == 1
