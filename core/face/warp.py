@@ -250,6 +250,7 @@ class FixWarper:
         self._nodes = np.stack(np.meshgrid(gx, gy), -1).astype(np.float32)  # (gh, gw, 2)
         # coarse index of a pixel position: (x + 0.5)/s - 0.5 + 1
         self._to_index = (np.float32(1.0 / s), np.float32(0.5 / s + 0.5))
+        self._index_nodes = self._nodes * self._to_index[0] + self._to_index[1]
 
     def forward_field(self, target: FaceFeatures, d: np.ndarray | None = None) -> np.ndarray:
         """Base-side coarse displacement F (gh, gw, 2): where each base point goes."""
@@ -257,10 +258,10 @@ class FixWarper:
             d = displacements(self.features, target)
         return (self._W @ d.astype(np.float32)).reshape(*self.grid_shape, 2)
 
-    def _at(self, B: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        scale, shift = self._to_index
-        at = (self._nodes + B) * scale + shift
-        return at[..., 0], at[..., 1]
+    def _sample_at(self, F: np.ndarray, B: np.ndarray) -> np.ndarray:
+        """F at the points x + B(x) of the coarse grid (cv2.remap: to 1/32 of a cell)."""
+        at = self._index_nodes + B * self._to_index[0]
+        return cv2.remap(F, at, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 
     def _newton(self, F: np.ndarray, B: np.ndarray, nodes: np.ndarray) -> np.ndarray:
         """Newton steps on s + F(s) = x at the nodes (a boolean grid) where the fixed point has
@@ -295,8 +296,8 @@ class FixWarper:
         F = self.forward_field(target, d)
         B = -F
         for _ in range(FIXED_POINT_STEPS):  # cv2.remap: fast, to a quarter pixel
-            B = -cv2.remap(F, *self._at(B), cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-        Fs = cv2.remap(F, *self._at(B), cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+            B = -self._sample_at(F, B)
+        Fs = self._sample_at(F, B)
         miss = np.abs(B + Fs).max(-1)
         B = -Fs
         if miss.max() > 0.3:  # not converging here: Newton (the correction below is exact)
