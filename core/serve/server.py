@@ -6,7 +6,7 @@
 
 The event loop runs on one thread of its own; each page gets a Session (a core Player) whose
 frames come back through `loop.call_soon_threadsafe`. Safety: loopback by default; only the
-three files of core/serve/static are served (no path from a request is ever opened); the Host
+files of core/serve/static are served (no path from a request is ever opened); the Host
 header must name this server when it is on loopback (DNS rebinding) and a WebSocket's Origin
 must be this server (another site's page cannot drive it); stories are size- and rate-limited.
 """
@@ -32,7 +32,10 @@ from core.serve.session import Session
 STATIC = {"/": ("player.html", "text/html; charset=utf-8"),
           "/player.html": ("player.html", "text/html; charset=utf-8"),
           "/showface.js": ("showface.js", "text/javascript; charset=utf-8"),
-          "/page.js": ("page.js", "text/javascript; charset=utf-8")}
+          "/page.js": ("page.js", "text/javascript; charset=utf-8"),
+          "/player.css": ("player.css", "text/css; charset=utf-8"),
+          "/favicon.svg": ("favicon.svg", "image/svg+xml"),
+          "/favicon.ico": ("favicon.svg", "image/svg+xml")}
 WS_PATH = "/ws"
 log = logging.getLogger("showface.serve")
 

@@ -92,6 +92,7 @@ class Chromium:
     def open(self, url: str) -> None:
         self.call("Page.enable")
         self.call("Runtime.enable")
+        self.call("Log.enable")            # CSP violations, failed loads
         self.call("Page.navigate", url=url)
         self.wait_event("Page.loadEventFired")
 
@@ -106,9 +107,16 @@ class Chromium:
         return result["result"].get("value")
 
     def console_errors(self) -> list[str]:
-        return [" ".join(str(a.get("value", a.get("description", ""))) for a in m["params"]["args"])
-                for m in self.events if m.get("method") == "Runtime.consoleAPICalled"
-                and m["params"].get("type") == "error"]
+        """console.error calls and the browser's own errors (a CSP violation, a failed load)."""
+        errors = []
+        for m in self.events:
+            if m.get("method") == "Runtime.consoleAPICalled" and m["params"].get("type") == "error":
+                errors.append(" ".join(str(a.get("value", a.get("description", "")))
+                                       for a in m["params"]["args"]))
+            elif m.get("method") == "Log.entryAdded" and m["params"]["entry"].get("level") == "error":
+                entry = m["params"]["entry"]
+                errors.append(f"{entry.get('text', '')} {entry.get('url', '')}".strip())
+        return errors
 
     def close(self) -> None:
         try:

@@ -191,7 +191,7 @@ def test_only_loopback_host_and_same_origin(server):
     assert r.status == 200 and r.getheader("Content-Type").startswith("text/html")
     assert '<script src="showface.js">' in r.read().decode()
     assert "default-src 'self'" in r.getheader("Content-Security-Policy")
-    for path, status in (("/showface.js", 200), ("/page.js", 200), ("/../core/paths.py", 404),
+    for path, status in (("/showface.js", 200), ("/page.js", 200), ("/player.css", 200), ("/../core/paths.py", 404),
                          ("/etc/passwd", 404), ("/static/player.html", 404)):
         conn = http.client.HTTPConnection("127.0.0.1", server.port, timeout=10)
         conn.request("GET", path)
