@@ -8,7 +8,7 @@ from PySide6.QtWidgets import QLabel, QListWidget, QListWidgetItem, QSplitter, Q
 
 from core.errors import ShowFaceError
 from core.face.editing import ReplaceLines
-from core.face.features import LINE_NAMES, POINT_FDPS, POINT_NAMES
+from core.face.features import LINE_NAMES, LINE_SEGMENTS, POINT_FDPS, POINT_NAMES
 from core.project.photos import read_rgb
 from studio.editor import marking_ops
 from studio.editor.feature_canvas import FeatureCanvas
@@ -25,7 +25,10 @@ class FeatureList(QListWidget):
             item = QListWidgetItem(name)
             item.setData(Qt.ItemDataRole.UserRole, name)
             if name in POINT_FDPS:
-                item.setToolTip(f"point, MPEG-4 FDP {POINT_FDPS[name]}")
+                item.setToolTip(f"point, MPEG-4 FDP {POINT_FDPS[name]}: click on the photo to place it")
+            else:
+                item.setToolTip(f"line of {LINE_SEGMENTS[name]} segment(s) (thesis Table 4-2): "
+                                "click points along it, then Smooth (S) or Snap (E)")
             self.addItem(item)
         self.setMinimumWidth(150)
         self.setMaximumWidth(210)
@@ -73,7 +76,7 @@ class FeatureEditor(QWidget):
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(splitter)
-        self.list.currentItemChanged.connect(lambda *_: self.canvas.select(self.list.current_name()))
+        self.list.currentItemChanged.connect(lambda *_: self._feature_selected())
         self.canvas.feature_clicked.connect(self.list.select_name)
         self.canvas.status.connect(window.status)
         self.canvas.zoomed.connect(lambda _s: self._update_header())
@@ -105,6 +108,22 @@ class FeatureEditor(QWidget):
         return [self.smooth_action, self.smooth_all_action, self.snap_action, self.snap_all_action,
                 self.mirror_action, self.detect_action, self.regions_action, self.fit_action,
                 self.next_action, self.prev_action]
+
+    def _feature_selected(self) -> None:
+        name = self.list.current_name()
+        self.canvas.select(name)
+        f = self._features()
+        if name is None or f is None:
+            return
+        if name in POINT_FDPS:
+            self.window_.status(f"{name}: click on the photo to place it, drag to move it")
+        elif name not in f.lines:
+            order = ("clockwise from the top of the head" if name == "Head"
+                     else "from the image's left" if name not in ("LeftEar", "RightEar") else "")
+            self.window_.status(f"{name}: click points along it on the photo {order}".rstrip())
+        else:
+            self.window_.status(f"{name}: {len(f.lines[name].points)} points — drag, click a segment "
+                                "to insert, right-click to delete")
 
     def _step(self, delta: int) -> None:
         row = (self.list.currentRow() + delta) % self.list.count()
