@@ -1,0 +1,1 @@
+"""The page, its styles and scripts (package data, served by core.serve.server)."""
