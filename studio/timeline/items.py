@@ -57,8 +57,12 @@ class BlockItem(LabelledRect):
         self.setAcceptHoverEvents(True)
         self.setZValue(2)
         self._drag = None
+        tip = f"{block.kind} {block.start_ms / 1000:.3f}–{block.end_ms / 1000:.3f} s\n{block.path}"
+        if block.iteration:
+            tip += f"\nround {block.iteration + 1} of a repeat"
         if not block.editable:
-            self.setToolTip("from a template: select the behaviour to edit it")
+            tip += "\nfrom a template: select the behaviour to edit it"
+        self.setToolTip(tip)
 
     def edge_at(self, x: float) -> str:
         r = self.rect()

@@ -212,13 +212,18 @@ class TimelineScene(QGraphicsScene):
         for item in self.group_items:
             item.set_selected_look(isinstance(sel, Group) and item.group.path == sel.path)
 
-    def _move_playhead(self, t_ms: float) -> None:
+    def _move_playhead(self, t_ms: float, follow: bool = True) -> None:
         if self.playhead is not None:
             x = self.geometry.x(t_ms)
             self.playhead.setLine(x, 0, x, self.geometry.height)
+            for view in self.views() if follow else ():     # follow the playhead while it plays
+                left = view.mapToScene(0, 0).x()
+                right = view.mapToScene(view.viewport().width(), 0).x()
+                if not left + HEADER_W <= x <= right:
+                    view.horizontalScrollBar().setValue(int(max(0.0, x - HEADER_W - 40)))
 
     def show_drag_time(self, t_ms: float) -> None:
-        self._move_playhead(t_ms)
+        self._move_playhead(t_ms, follow=False)
 
     def _show_loop(self) -> None:
         loop = self.session.loop_range

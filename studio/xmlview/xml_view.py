@@ -16,6 +16,7 @@ from PySide6.QtWidgets import (QHBoxLayout, QLabel, QPlainTextEdit, QPushButton,
 from core.authoring.commands import ReplaceContent
 from core.errors import Problem, ShowFaceError, ValidationError
 from core.fml import dumps, parse
+from studio.xmlview.line_numbers import NumberedEditor
 
 PAUSE_MS = 600
 
@@ -24,7 +25,7 @@ class XmlView(QWidget):
     def __init__(self, session, parent=None):
         super().__init__(parent)
         self.session = session
-        self.editor = QPlainTextEdit()
+        self.editor = NumberedEditor()
         self.editor.setFont(QFont("Monospace", 9))
         self.editor.setLineWrapMode(QPlainTextEdit.LineWrapMode.NoWrap)
         self.problems: list[Problem] = []
@@ -130,6 +131,7 @@ class XmlView(QWidget):
             sel.cursor = QTextCursor(block)
             selections.append(sel)
         self.editor.setExtraSelections(selections)
+        self.editor.set_bad_lines(p.line for p in problems if p.line)
         if problems:
             lines = [f"line {p.line}: {p.message}" if p.line else p.message for p in problems[:4]]
             self.status.setStyleSheet("color: #b71c1c;")

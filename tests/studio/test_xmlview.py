@@ -45,6 +45,7 @@ def test_errors_marked_at_their_line_last_good_timeline_kept(qtbot, panels):
     assert xml.error_lines() == [k + 1]
     assert "0..100" in xml.status.text()
     assert [s.cursor.blockNumber() for s in xml.editor.extraSelections()] == [k]
+    assert xml.editor.bad_lines == {k + 1}                      # the gutter marks it too
     assert dumps(session.doc) == good and labels(panels) == before
     lines[k] = lines[k].replace("<expr", "<expr").replace("/>", ">")   # not well-formed
     xml.editor.setPlainText("\n".join(lines))
