@@ -167,3 +167,22 @@ def test_sizes_that_are_not_a_multiple_of_the_grid(imm):
         assert np.abs(mx[:, -1] - 499).max() < 1e-3 and np.abs(my[-1] - 374).max() < 1e-3
         assert _landing_error(warper, sb, st).mean() < 0.6
         assert warper.warp(st).shape == small.shape
+
+
+def test_learned_ftf_targets_land_within_a_pixel(imm):
+    """Targets as the animation makes them: FTFs learned on other people, applied to the base."""
+    from core.face import ftf
+    from core.face.imm import load_asf
+
+    asf = lambda subject, state: load_asf(sorted(imm.glob(f"{subject}-{state}*.asf"))[0])
+    models = ["02", "04", "05", "06", "08", "09"]
+    for state in ("2", "3", "6"):
+        learned = ftf.learn([(asf(m, "1"), asf(m, state)) for m in models], f"state{state}")
+        for subject in ("01", "07"):
+            img, base = imm_pair(imm, _stem(imm, subject, "1"))
+            base = asf(subject, "1")
+            target = ftf.apply(learned, base, 1.0)
+            warper = FixWarper(img, base)
+            err = _landing_error(warper, base, target)
+            assert err.max() < 1.0, (state, subject, err.max())
+            assert _jacobian_det(*warper.backward_map(target)).min() > 0
