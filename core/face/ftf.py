@@ -8,12 +8,15 @@ done once when learning so an FTF applies to any base face.
 Learning (one or many model people): for each (source, destination) pair the model's rigid head
 motion is removed (Procrustes on the eye corners and nose ends), both are put in the source's
 face frame, the destination is resampled onto the source's points by the piecewise-proportional
-rule (eq. 4.8-4.9) and M = F_d - F_s. Several people are put onto one reference source (the
-first pair's), each person's vectors scaled to the reference's feature sizes, and combined per
-point by a robust average (median by default), so one person's quirks and marking noise cancel.
+rule (eq. 4.8-4.9) and M = F_d - F_s. Symmetric actions (everything but head moves) are averaged
+with their mirror image; a head turn can take the same models' opposite turn, mirrored, as more
+samples. Several people are put onto one reference source (the first pair's), each person's
+vectors scaled to the median person's proportions, and combined per point by a robust average
+(a 20%-trimmed mean by default), so one person's quirks and marking noise cancel.
 
 Applying (eq. 4.10): F_n = F_b + a·M, with M looked up at F_b's points by the same
-correspondence, scaled by the base's feature sizes and turned back into the base's pixels.
+correspondence, scaled to the base's proportions (by default: vertical components by how far
+below the eyes the mouth sits) and turned back into the base's pixels.
 Amount 0 returns F_b unchanged, bit for bit. Mixes (eq. 4.11) add the displacements; a head turn
 on top of a mix goes through the perspective calibration function (eq. 4.12).
 """
