@@ -307,3 +307,22 @@ class ReplaceLines(_FeatureCommand):
     @property
     def is_empty(self) -> bool:
         return not self.new_lines and not self.new_points
+
+
+# --- long edits, run on a worker -------------------------------------------------------------
+
+def snap_lines(features: FaceFeatures, names: list[str], image: np.ndarray, *,
+               progress: Callable[[float], None] = lambda f: None,
+               cancelled: Callable[[], bool] = lambda: False) -> dict[str, FeatureLine] | None:
+    """Each named line snapped to the photo's edges (core.face.marking.snap_line), keeping off
+    the other lines as they were; None if cancelled. `features` is a copy the caller gives up:
+    the result goes into one ReplaceLines command on the GUI thread."""
+    from core.face.marking import snap_line  # noqa: PLC0415 - skimage loads only when snapping
+
+    out: dict[str, FeatureLine] = {}
+    for k, name in enumerate(names):
+        if cancelled():
+            return None
+        out[name] = snap_line(name, features.lines[name], image, features)
+        progress((k + 1) / len(names))
+    return out

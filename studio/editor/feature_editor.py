@@ -7,7 +7,7 @@ from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import QLabel, QListWidget, QListWidgetItem, QSplitter, QVBoxLayout, QWidget
 
 from core.errors import ShowFaceError
-from core.face.editing import ReplaceLines
+from core.face.editing import ReplaceLines, snap_lines
 from core.face.features import LINE_NAMES, LINE_SEGMENTS, POINT_FDPS, POINT_NAMES
 from core.project.photos import read_rgb
 from studio.editor import marking_ops
@@ -215,24 +215,17 @@ class FeatureEditor(QWidget):
         if not names or self.photo is None:
             self.window_.status("select a marked line of a photo first")
             return
+        if not marking_ops.available("snap"):
+            self.window_.show_error("snapping needs core.face.marking, which this build lacks")
+            return
         original = self._features()
-        f, photo = original.copy(), self.photo
-
-        def work(progress, cancelled):
-            out = {}
-            for k, n in enumerate(names):
-                if cancelled():
-                    return None
-                out[n] = marking_ops.snap(n, f.lines[n], photo, f)
-                progress((k + 1) / len(names))
-            return out
 
         def done(lines):
             if lines and original is self._features():  # still the photo it was run on
                 self._replace(lines, "snap all lines" if every else f"snap {names[0]}")
                 self.window_.status(f"snapped {len(lines)} line(s) to edges")
-        self.window_.runner.run("snapping to edges", work, on_done=done,
-                                on_error=self.window_.show_error)
+        self.window_.runner.run("snapping to edges", snap_lines, original.copy(), names, self.photo,
+                                on_done=done, on_error=self.window_.show_error)
 
     def mirror(self) -> None:
         name = self.list.current_name()

@@ -53,10 +53,6 @@ def smooth(name: str, line: FeatureLine) -> FeatureLine:
     return _need("marking", "smooth_line")(name, line)
 
 
-def snap(name: str, line: FeatureLine, image: np.ndarray, features: FaceFeatures) -> FeatureLine:
-    return _need("marking", "snap_line")(name, line, image, features)
-
-
 def mirror(features: FaceFeatures, name: str) -> tuple[str, FeatureLine]:
     return _need("marking", "mirror_line")(features, name)
 

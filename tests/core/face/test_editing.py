@@ -103,3 +103,17 @@ def test_place_point_and_replace_lines(features):
     stack.redo()
     stack.redo()
     assert np.allclose(features.points["Chin"], [210, 310])
+
+
+def test_snap_lines_moves_onto_edges_and_cancels(imm):
+    from core.face.editing import snap_lines
+    from core.face.imm import load_asf
+    from core.project.photos import read_rgb
+
+    features = load_asf(imm / "01-1m.asf")
+    image = read_rgb(imm / "01-1m.jpg")
+    seen = []
+    out = snap_lines(features.copy(), ["LeftEyeTop", "LowLipBottom"], image, progress=seen.append)
+    assert set(out) == {"LeftEyeTop", "LowLipBottom"} and seen == [0.5, 1.0]
+    assert not np.allclose(out["LeftEyeTop"].points, features.lines["LeftEyeTop"].points)
+    assert snap_lines(features, ["LeftEyeTop"], image, cancelled=lambda: True) is None
