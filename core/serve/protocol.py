@@ -8,6 +8,8 @@ Page -> server: JSON text messages `{"id": 7, "type": "load", ...}`; every one g
     seek   {ms: number}
     event  {name: str, value: str | number}
     edit   {path: "/fml/story/act[2]/talk", attribute: str, value: str | null} or {path, text: str}
+    append {fml: "<act>...</act>..."}   more acts at the end of the playing story (the video
+                                        phone: the story goes on as the sender writes it)
 
 Server -> page, unasked: `hello`, `state`, `waiting`, `end`, `error` (JSON), and one binary
 message per video frame and per audio block (eq. 5.1: a block of one frame's sound):
@@ -33,7 +35,7 @@ from core.errors import ShowFaceError
 
 KIND_FRAME, KIND_AUDIO = 1, 2
 HEADER = struct.Struct("<B3xId")          # 16 bytes
-REQUESTS = ("load", "play", "pause", "stop", "seek", "event", "edit")
+REQUESTS = ("load", "append", "play", "pause", "stop", "seek", "event", "edit")
 _NAME = re.compile(r"[A-Za-z0-9_.\-]{1,64}")
 
 
@@ -145,7 +147,7 @@ def _check_edit(body: dict, limits: Limits) -> None:
         raise ShowFaceError("edit \"value\" must be a short string or a number")
 
 
-_CHECKS = {"load": _check_load, "seek": _check_seek, "edit": _check_edit,
+_CHECKS = {"load": _check_load, "append": _check_load, "seek": _check_seek, "edit": _check_edit,
            "event": lambda b, lim: _check_event(b.get("name"), b.get("value"))}
 
 

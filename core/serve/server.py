@@ -202,7 +202,7 @@ class ShowFaceServer:
         try:
             rid = _request_id(message)
             req = parse_request(message, self.limits)
-            cost = self.limits.load_cost if req.type in ("load", "edit") else 1.0
+            cost = self.limits.load_cost if req.type in ("load", "append", "edit") else 1.0
             if not bucket.allow(cost):
                 raise ShowFaceError(f"too many requests: at most {self.limits.rate:g} a second",
                                     hint="slow down; this request was ignored")

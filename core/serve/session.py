@@ -7,12 +7,15 @@ own speakers (sound=False): the page plays it.
 """
 from __future__ import annotations
 
+import re
 import threading
 from typing import Callable
 
-from core.errors import ShowFaceError
+from core.errors import Problem, ShowFaceError, ValidationError
 from core.render.player import PLAYING, Player
 from core.serve.protocol import Limits, Request, notice, pack_audio, pack_frame
+
+_FRAME_TAGS = re.compile(r"<\s*/?\s*(fml|story|model)\b")
 
 
 class Session:
@@ -52,6 +55,38 @@ class Session:
             player.seek(at)
             if was_playing:
                 player.play()
+        return self._info()
+
+    def _append(self, body: dict) -> dict:
+        """More acts at the end of the playing story, as DOM edits: events set so far stay."""
+        from core.fml import dumps, parse
+        from core.fml.edits import AddNode
+        name = body.get("name") or "<append>"
+        if self.doc is None:
+            raise ShowFaceError("nothing to append to: load a story first")
+        fragment = body["fml"]
+        if _FRAME_TAGS.search(fragment):
+            raise ShowFaceError("append takes <act> elements only, not <fml>, <story> or <model>",
+                                file=name)
+        # parsed inside the story so that its templates and events are known
+        whole = dumps(self.doc).replace("<story/>", "<story></story>")
+        cut = whole.rindex("</story>")
+        prefix = whole[:cut] + "\n"
+        if len((prefix + fragment + whole[cut:]).encode("utf-8")) > self.limits.max_fml_bytes:
+            raise ShowFaceError(f"the story would be larger than {self.limits.max_fml_bytes} bytes",
+                                file=name)
+        try:
+            doc = parse(prefix + fragment + "\n" + whole[cut:], source=name)
+        except ValidationError as exc:
+            raise _shifted(exc, prefix.count("\n"), fragment.count("\n") + 1, name) from None
+        old = len(self.doc.story.children)
+        acts = doc.story.children[old:]
+        if not acts:
+            raise ShowFaceError("append needs one or more <act> elements", file=name)
+        self._check_speech(doc, name)
+        for act in acts:
+            AddNode(self.doc, self.doc.story, act).do()
+        self.fml_bytes += len(fragment.encode("utf-8"))
         return self._info()
 
     def _check_speech(self, doc, name: str) -> None:
@@ -145,3 +180,14 @@ class Session:
 
     def close(self) -> None:
         self.player.close()
+
+
+def _shifted(exc: ValidationError, offset: int, lines: int, name: str) -> ValidationError:
+    """Problems in an appended fragment, at their lines in the fragment (past its end: its end)."""
+    problems = []
+    for p in exc.problems:
+        line = p.line
+        if line is not None:
+            line = min(max(1, line - offset), lines)
+        problems.append(Problem(p.message, name, line, p.col))
+    return ValidationError(problems, file=name)

@@ -5,7 +5,8 @@
 //   const info = await player.load(fmlText);         // {duration_ms, fps, frames, pending, events, ...}
 //   player.on("waiting", e => player.setEvent(e.detail.event, 1));
 //   player.on("end", () => console.log("done"));
-//   await player.play();                             // also pause(), stop(), seek(ms), edit(path, change)
+//   await player.play();                             // also pause(), stop(), seek(ms), edit(path, change),
+//                                                    // append("<act>...</act>"), loadFrom(url)
 //
 // Events (CustomEvent, data in .detail): "frame" {index, t_ms, bytes}, "audio" {index, t_ms,
 // samples, level (RMS 0..1)}, "waiting" {event, at_ms}, "end" {shown, dropped}, "state" {state, position_ms},
@@ -60,6 +61,8 @@ class ShowFacePlayer extends EventTarget {
       return r.text();
     }).then((text) => this.load(text, options));
   }
+  // more <act>s at the end of the playing story: it goes on as it is written
+  append(acts) { return this._request("append", { fml: acts }).then((info) => { this.info = info; return info; }); }
   createMedia(fml, options) { return this.load(fml, options); }   // the ActiveX control's name
   play() {
     if (this.sound && this.info) this._context();   // made in the user's click: allowed to sound

@@ -225,3 +225,22 @@ def test_other_sites_only_when_allowed(demo):
         page.close()
         with pytest.raises(InvalidStatus):
             Page(server, origin="http://other.example")
+
+
+def test_append_acts_while_playing(page):
+    assert page.request("load", fml=DECISION)["ok"]
+    assert page.request("play")["ok"]
+    page.next_notice("waiting")
+    assert page.request("event", name="user", value=1)["ok"]
+    before = page.request("append", fml='<act><talk>And one more thing.</talk></act>')
+    assert before["ok"], before
+    n = len(page.binary)
+    end = page.next_notice("end")
+    frames = end["shown"] + end["dropped"]
+    assert frames == round(before["result"]["duration_ms"] * 25 / 1000)
+    assert [a[1] for a in page.binary[n:] if a[0] == KIND_AUDIO][-1] == frames - 1
+    bad = page.request("append", fml='<act><talk>ok</talk></act>\n<act><smile/></act>')
+    assert not bad["ok"] and bad["error"].startswith("<append>:2:")
+    sneaky = page.request("append", fml='</story><model><img src="x.jpg"/></model><story>')
+    assert not sneaky["ok"] and "<act> elements only" in sneaky["error"]
+    assert not page.request("append", fml="")["ok"]
