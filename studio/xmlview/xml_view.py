@@ -16,6 +16,7 @@ from PySide6.QtWidgets import (QHBoxLayout, QLabel, QPlainTextEdit, QPushButton,
 from core.authoring.commands import ReplaceContent
 from core.errors import Problem, ShowFaceError, ValidationError
 from core.fml import dumps, parse
+from core.fml.source_map import SourceMap
 from studio.xmlview.line_numbers import NumberedEditor
 
 PAUSE_MS = 600
@@ -52,6 +53,8 @@ class XmlView(QWidget):
         self._applying = False
         self.editor.textChanged.connect(self._typed)
         session.changed.connect(self._document_changed)
+        session.selection_changed.connect(self.show_selection)
+        self.selected_line: int | None = None
         self.show_document()
 
     # ---- document -> text ----------------------------------------------------------------
@@ -63,6 +66,7 @@ class XmlView(QWidget):
         self.show_document()
 
     def show_document(self) -> None:
+        self.selected_line = None
         text = dumps(self.session.doc)
         if text == self.editor.toPlainText():
             self._mark([])
@@ -81,6 +85,28 @@ class XmlView(QWidget):
         self.editor.setTextCursor(cursor)
         self.editor.verticalScrollBar().setValue(scroll)
         self._timer.stop()
+        self._mark([])
+
+    def show_selection(self, item) -> None:
+        """Put the cursor on the selected block's (or group's, or act's) tag in the text."""
+        node = getattr(item, "node", None)
+        self.selected_line = None
+        if node is None or self.problems:
+            self._mark(self.problems)
+            return
+        nodes = list(self.session.doc.walk())
+        index = next((k for k, n in enumerate(nodes) if n is node), None)
+        if index is None:
+            return
+        where = SourceMap(self.editor.toPlainText()).element(index + 1)   # +1: the <fml> root
+        if where is None:
+            return
+        self.selected_line = where[0]
+        block = self.editor.document().findBlockByNumber(where[0] - 1)
+        cursor = QTextCursor(block)
+        cursor.movePosition(QTextCursor.MoveOperation.Right, n=where[1] - 1)
+        self.editor.setTextCursor(cursor)
+        self.editor.centerCursor()
         self._mark([])
 
     # ---- text -> document -----------------------------------------------------------------
@@ -129,6 +155,12 @@ class XmlView(QWidget):
             sel.format.setProperty(QTextFormat.Property.FullWidthSelection, True)
             sel.format.setToolTip(p.message)
             sel.cursor = QTextCursor(block)
+            selections.append(sel)
+        if not problems and self.selected_line:
+            sel = QTextEdit.ExtraSelection()
+            sel.format.setBackground(QColor("#e3f2fd"))
+            sel.format.setProperty(QTextFormat.Property.FullWidthSelection, True)
+            sel.cursor = QTextCursor(self.editor.document().findBlockByNumber(self.selected_line - 1))
             selections.append(sel)
         self.editor.setExtraSelections(selections)
         self.editor.set_bad_lines(p.line for p in problems if p.line)

@@ -67,3 +67,14 @@ def test_timeline_edit_rewrites_the_text(qtbot, panels):
     assert not panels.properties.set_value("val", "155")           # refused, field marked
     assert "0..100" in panels.properties.error.text()
     assert 'val="155"' not in xml.editor.toPlainText()
+
+
+def test_selecting_a_block_shows_its_tag(qtbot, panels):
+    xml, session = panels.xml, panels.session
+    panels.timeline.scene.flush()
+    for label in ("surprise 30", "yaw 15", "That makes me sad."):
+        block = next(b for b in session.layout().blocks if b.label == label)
+        session.select(block)
+        line = xml.editor.toPlainText().splitlines()[xml.selected_line - 1]
+        assert line.strip().startswith(f"<{block.kind}") and label.split()[0] in line
+        assert xml.editor.textCursor().blockNumber() == xml.selected_line - 1
