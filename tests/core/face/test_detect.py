@@ -64,3 +64,24 @@ def test_missing_dlib_names_the_extra(monkeypatch):
         assert not detect.available()
     finally:
         detect._models.cache_clear()
+
+
+@needs_dlib
+def test_imm_learned_smile_works_on_detected_features(imm):
+    """An FTF learned from other people's IMM landmarks, applied to features the detector found
+    on the target's neutral photo, brings its lips towards its real smile (different sources,
+    different point counts: the piecewise-proportional correspondence joins them)."""
+    from core.eval.measures import feature_distance
+    from core.face import ftf
+    from core.face.imm import ANNOTATED_LINES, LIP_LINES, load_subject
+    align = [n for n in ANNOTATED_LINES if n != "Head"]  # detected Head is closed, IMM's is a jaw
+    for t in (1, 8, 13):
+        pairs = [(load_subject(imm, p, 1, estimate=True), load_subject(imm, p, 2, estimate=True))
+                 for p in range(1, 21) if p != t]
+        smile = ftf.learn(pairs, "expr:smile")
+        base = detect.detect_features(next(imm.glob(f"{t:02d}-1?.jpg")))
+        truth = load_subject(imm, t, 2)
+        before = feature_distance(base, truth, LIP_LINES, align_lines=align, mode="curve")
+        after = feature_distance(ftf.apply(smile, base), truth, LIP_LINES, align_lines=align,
+                                 mode="curve")
+        assert after < 0.8 * before, (t, before, after)
