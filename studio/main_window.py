@@ -338,7 +338,8 @@ class MainWindow(QMainWindow):
         return ("<h3>Marking with the mouse</h3><ul>"
                 "<li>Pick a feature in the list, then click on the photo to add its points "
                 "(a click on a segment inserts a point there).</li>"
-                "<li>Drag a point to move it; right-click (or Ctrl+click) deletes it.</li>"
+                "<li>Drag a point to move it; right-click (or Ctrl+click) deletes it; "
+                "Shift+drag grabs a point of any feature and selects that feature.</li>"
                 "<li>Arrow keys nudge the last point (Shift: 10 px); Delete removes it.</li>"
                 "<li>Wheel zooms, middle button or Space+drag pans.</li></ul>"
                 f"<h3>Keys</h3><table>{keys}</table>")

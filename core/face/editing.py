@@ -96,16 +96,13 @@ def click_action(features: FaceFeatures, selected: str | None, event: PointerEve
 
     Returns one of ("drag", PointRef), ("delete", PointRef), ("insert", (line, index, xy)),
     ("append", (line, xy)), ("place", (point_name, xy)) or ("none", None).
-    Right-click or ctrl-click on a vertex deletes it; a click near a vertex drags it; on a
-    segment of the selected line inserts; elsewhere it extends the selected line (or places
-    the selected named point).
+    Right-click or ctrl-click on a vertex deletes it; a click near a vertex of the selected
+    feature drags it (shift: of any feature, which then becomes the selected one); on a segment
+    of the selected line inserts; elsewhere it extends the selected line (or places the
+    selected named point).
     """
-    hit = nearest_point(features, event.x, event.y, radius, only=selected)
-    if hit is None and selected is None:
-        hit = nearest_point(features, event.x, event.y, radius)
-    if hit is not None and hit.name not in features.lines and selected is not None \
-            and selected != hit.name:
-        hit = None
+    any_feature = selected is None or "shift" in event.modifiers  # shift grabs any feature
+    hit = nearest_point(features, event.x, event.y, radius, only=None if any_feature else selected)
     deleting = event.button == "right" or "ctrl" in event.modifiers
     if hit is not None:
         return ("delete", hit) if deleting else ("drag", hit)

@@ -38,6 +38,10 @@ def test_click_action_decisions(features):
     assert click_action(features, "HighLipTop", PointerEvent(50, 50), 6)[0] == "append"
     assert click_action(features, "LeftCheek", PointerEvent(50, 50), 6)[0] == "place"
     assert click_action(features, None, PointerEvent(50, 50), 6) == ("none", None)
+    # a point of another feature: only with shift (otherwise the click extends the selection)
+    assert click_action(features, "Nose", PointerEvent(200, 300), 6)[0] == "append"
+    assert click_action(features, "Nose", PointerEvent(200, 300, modifiers=frozenset({"shift"})), 6) \
+        == ("drag", PointRef("Chin"))
 
 
 def test_move_merges_and_undoes_to_start(features):
