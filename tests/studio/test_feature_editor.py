@@ -3,11 +3,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from PySide6.QtCore import Qt
+from PySide6.QtCore import QEvent, Qt
 
 from studio.editor import marking_ops
 
-from gui_driving import click, drag
+from gui_driving import click, drag, send_mouse
 
 pytestmark = [pytest.mark.qt_log_level_fail("WARNING"),
               pytest.mark.qt_log_ignore("propagateSizeHints")]
@@ -106,6 +106,13 @@ def test_zoom_and_fit(window, plain_photo):
     fitted = editor.canvas.scale_factor
     editor.canvas.zoom(2.0)
     assert editor.canvas.scale_factor == pytest.approx(fitted * 2)
+    bar = editor.canvas.horizontalScrollBar()
+    before = bar.value()
+    send_mouse(editor.canvas, QEvent.Type.MouseButtonPress, 320, 240, Qt.MouseButton.MiddleButton)
+    send_mouse(editor.canvas, QEvent.Type.MouseMove, 300, 240)
+    send_mouse(editor.canvas, QEvent.Type.MouseButtonRelease, 300, 240, Qt.MouseButton.MiddleButton)
+    assert bar.value() > before  # dragged the photo left: the view moved right
+    assert window.undo_stack.count() == 1  # panning edits nothing (the import is the one step)
     editor.fit_action.trigger()
     assert editor.canvas.scale_factor == pytest.approx(fitted)
 
