@@ -208,6 +208,12 @@ def _fade(nodes: np.ndarray, pts: np.ndarray, size: tuple[int, int], grid_step: 
     return _smoothstep(d_border / np.maximum(d_border + d_hull, 1e-9))
 
 
+def _product_form(M: sp.csr_matrix):
+    """M as it multiplies fastest: dense when small and filled in, else sparse."""
+    size = M.shape[0] * M.shape[1]
+    return M.toarray() if size <= 600_000 and M.nnz > 0.1 * size else M
+
+
 def bilinear(field: np.ndarray, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
     """field (gh, gw, C) at fractional indices, clamped at the edge. Exact in float, unlike
     cv2.remap, whose 1/32-cell coordinate steps are a quarter pixel on an 8-pixel grid."""
@@ -240,9 +246,11 @@ class FixWarper:
         self.size = (w, h)
         self.base_points = features.all_points()
         self.W, self.K, (gh, gw) = build_weights(features, self.size, self.grid_step)
-        # the exactness correction fills W in: a dense product is then the faster one
-        dense = self.W.nnz > 0.1 * self.W.shape[0] * self.W.shape[1]
-        self._W = self.W.toarray() if dense else self.W
+        # the exactness correction fills W in: for a small grid a dense product is the faster
+        self._W = _product_form(self.W)
+        K = self.K.copy()
+        K[np.abs(K) < PRUNE] = 0.0  # a 25 px miss spread by under 0.05 px is dropped
+        self._K = _product_form(sp.csr_matrix(K))
         self.grid_shape = (gh, gw)
         s = self.grid_step
         gx = (np.arange(gw) - 1 + 0.5) * s - 0.5
@@ -309,7 +317,7 @@ class FixWarper:
         qi = ((self.base_points + d) * scale + shift).astype(np.float32)
         for _ in range(TARGET_CORRECTIONS):
             got = bilinear(B, qi[:, 0], qi[:, 1])
-            B = B + (self.K @ (want - got)).reshape(B.shape)
+            B = B + (self._K @ (want - got)).reshape(B.shape)
         return untangle(B, self.grid_step)
 
     def _full_map(self, target: FaceFeatures) -> np.ndarray:
