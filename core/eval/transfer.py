@@ -13,7 +13,8 @@ ratio_mean is the mean over trials of error(transformed) / error(untransformed);
 is mean(error transformed) / mean(error untransformed). A trial is one (target, model set): with
 n_models = 1 every other person serves once as the model of every target; with n_models >=
 people - 1 it is leave-one-out (all others model each target); in between, `draws` random model
-sets per target.
+sets per target. valid is the fraction of transformed feature sets that pass the geometric
+validity checks of §6.1.2.1 (core.eval.measures.geometric_validity, against the neutral face).
 """
 from __future__ import annotations
 
@@ -23,7 +24,7 @@ from pathlib import Path
 import numpy as np
 
 from core.errors import ShowFaceError
-from core.eval.measures import feature_distance
+from core.eval.measures import feature_distance, geometric_validity
 from core.face import ftf as ftf_mod
 from core.face.align import interocular
 from core.face.features import FaceFeatures
@@ -87,18 +88,19 @@ def transfer_experiment(imm_dir: str | Path, state: int | str, n_models: int = 1
                 pred = ftf_mod.apply(f, neutral[t])
             e_t = feature_distance(pred, moved[t], lines, align_lines=ANNOTATED_LINES, unit=unit,
                                   mode=mode)
-            trials.append((t, e_t, e_u))
+            trials.append((t, e_t, e_u, geometric_validity(pred, neutral[t]).ok))
+    valid = float(np.mean([x[3] for x in trials]))
     e_t = np.array([x[1] for x in trials])
     e_u = np.array([x[2] for x in trials])
     per_target = {}
     for t in people:
-        r = [a / b for tt, a, b in trials if tt == t]
+        r = [a / b for tt, a, b, _ in trials if tt == t]
         per_target[t] = float(np.mean(r))
     return {"state": state, "key": STATE_KEYS[state], "method": method, "n_models": n_models,
             "people": len(people), "trials": len(trials), "lines": list(lines), "mode": mode,
             "ratio_mean": float(np.mean(e_t / e_u)), "ratio_of_means": float(e_t.mean() / e_u.mean()),
             "error_transformed": float(e_t.mean()), "error_untransformed": float(e_u.mean()),
-            "per_target": per_target}
+            "valid": valid, "per_target": per_target}
 
 
 def _read_rgb(path: Path) -> np.ndarray:

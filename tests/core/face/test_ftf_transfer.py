@@ -34,6 +34,8 @@ def test_transfer_beats_the_required_bound(imm, state, n_models):
     assert r["people"] == 20
     assert r["ratio_mean"] <= BOUNDS[state, n_models], r
     assert r["ratio_of_means"] <= BOUNDS[state, n_models], r
+    # §6.1.2.1's third way: the transformed faces stay physically valid (eye corners level...)
+    assert r["valid"] >= (1.0 if n_models > 1 else 0.9), r["valid"]
 
 
 @pytest.mark.xfail(strict=True, reason="one model person's smile varies too much from person to "
