@@ -113,3 +113,60 @@ def test_typed_event_value_and_a_loop_event(qtbot, panels, assets):
     preview.event_name.setCurrentText("quit")
     preview.event_value.returnPressed.emit()
     assert len(session.events) == 1
+
+
+class _FakeSoundDevice:
+    """sounddevice's OutputStream as a thread pulling blocks in real time (no PortAudio here)."""
+
+    def __init__(self):
+        self.played: list[np.ndarray] = []
+        self.rates: list[int] = []
+        outer = self
+
+        class OutputStream:
+            latency = 0.0
+
+            def __init__(self, samplerate, channels, dtype, callback):
+                import threading
+                self.rate, self.callback = int(samplerate), callback
+                self.stop_flag = threading.Event()
+                self.thread = threading.Thread(target=self.run, name="fake-sound")
+                outer.rates.append(self.rate)
+
+            def run(self):
+                block = self.rate // 50
+                while not self.stop_flag.wait(0.02):
+                    out = np.zeros((block, 1), np.float32)
+                    self.callback(out, block, None, None)
+                    outer.played.append(out[:, 0].copy())
+
+            def start(self):
+                self.thread.start()
+
+            def stop(self):
+                self.stop_flag.set()
+                self.thread.join()
+
+            def close(self):
+                pass
+
+        self.OutputStream = OutputStream
+
+
+def test_plays_the_story_sound_through_sounddevice(qtbot, panels, monkeypatch):
+    import core.render.player as player_module
+    fake = _FakeSoundDevice()
+    monkeypatch.setattr(player_module, "sounddevice_module", lambda: fake)
+    preview, session = panels.preview, panels.session
+    assert not session.has_player                     # made now, with the (fake) sound device
+    session.set_time(1600.0)
+    preview.play()
+    assert session.player.clock_kind == "audio"
+    qtbot.waitUntil(lambda: preview.played_frames >= 5 and len(fake.played) >= 10, timeout=20000)
+    preview.pause()
+    sound = np.concatenate(fake.played)
+    track = session.player.program.track.audio
+    start = int(round(1600.0 * fake.rates[0] / 1000.0))
+    assert fake.rates[0] == session.player.program.audio.sample_rate
+    assert np.abs(sound).max() > 0.01                  # the talk is heard
+    assert np.allclose(sound, track[start:start + len(sound)])   # from the playhead, in order
