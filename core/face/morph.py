@@ -150,3 +150,44 @@ class FlowMorph:
             out = (1 - a) * moved.astype(np.float32) + a * back.astype(np.float32)  # eq. 4.4
             return np.clip(out + 0.5, 0, 255).astype(base_img.dtype)
         return invert_and_sample(base_img, self.flow_for(base_img, base_feat), a)
+
+
+class MorphWarper:
+    """The morph behind the FixWarper interface: `warp(target) -> image` for the base photo.
+
+    The target features are explained as a mix of the learned morphs (least squares on the
+    feature displacements, each morph's carried to the base face), and the base photo moves along
+    the same mix of their flows. Features only steer the amounts; the pixels move blindly.
+    """
+
+    def __init__(self, image: np.ndarray, features: FaceFeatures, morphs: list[FlowMorph]):
+        if not morphs or any(m.src_feat is None or m.dst_feat is None for m in morphs):
+            raise ShowFaceError("a morph warper needs morphs learned with their features")
+        self.image = np.asarray(image)
+        self.features = features
+        self.flows = [m.flow_for(self.image, features) for m in morphs]
+        basis = []
+        for m in morphs:
+            ps, pb = _common_points(m.src_feat, features)
+            pd, _ = _common_points(m.dst_feat, features)
+            if len(pd) != len(ps):
+                raise ShowFaceError("a morph's source and destination features differ in structure")
+            lin = _similarity(ps, pb)[:, :2]
+            basis.append(((pd - ps) @ lin.T).ravel())
+        self._basis = np.stack(basis, 1)  # (2·points, morphs)
+        self._morphs = morphs
+
+    def amounts(self, target: FaceFeatures) -> np.ndarray:
+        """How much of each morph the target's feature displacement holds (least squares)."""
+        pb, pt = _common_points(self.features, target)
+        d = (pt - pb).ravel()
+        if len(d) != len(self._basis):
+            raise ShowFaceError("the target features differ in structure from the base's")
+        return np.linalg.lstsq(self._basis, d, rcond=None)[0]
+
+    def warp(self, target: FaceFeatures) -> np.ndarray:
+        a = self.amounts(target)
+        if not np.any(a):
+            return self.image.copy()
+        flow = sum(float(w) * f for w, f in zip(a, self.flows))
+        return invert_and_sample(self.image, flow.astype(np.float32), 1.0)

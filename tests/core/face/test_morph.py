@@ -80,3 +80,35 @@ def test_mismatched_sizes_are_a_showface_error(pair):
     src, fs, dst, fd, _ = pair
     with pytest.raises(ShowFaceError):
         FlowMorph.learn(src, dst[:100])
+
+
+def test_morph_warper_takes_targets_like_fix(imm, pair):
+    from core.face.morph import MorphWarper
+
+    src, fs, dst, fd, morph = pair
+    other, fo = imm_pair(imm, _stem(imm, "03", "1"))
+    warper = MorphWarper(other, fo, [morph])
+    assert np.array_equal(warper.warp(fo.copy()), other)
+    # a target that is the model's smile carried to this face asks for the whole morph
+    a_full = warper.amounts(_carried(morph, fo))
+    assert abs(a_full[0] - 1.0) < 0.05
+    half = warper.warp(_carried(morph, fo, 0.5))
+    assert not np.array_equal(half, other)
+    with pytest.raises(ShowFaceError):
+        MorphWarper(other, fo, [FlowMorph.learn(src, dst)])
+
+
+def _carried(morph, base, amount=1.0):
+    """base + amount × the model's feature displacement, turned and scaled onto base's face."""
+    from core.face.morph import _common_points, _similarity
+
+    ps, pb = _common_points(morph.src_feat, base)
+    lin = _similarity(ps, pb)[:, :2]
+    out = base.copy()
+    for name, line in out.lines.items():
+        d = morph.dst_feat.lines[name].points - morph.src_feat.lines[name].points
+        line.points = line.points + amount * d @ lin.T
+    for name in out.points:
+        d = morph.dst_feat.points[name] - morph.src_feat.points[name]
+        out.points[name] = out.points[name] + amount * d @ lin.T
+    return out
