@@ -40,11 +40,15 @@ def rows(realism: dict | None = None, lipsync: dict | None = None,
         s = lipsync["summary"]
         m["C-1"].append(f"lip-sync: mouth-opening correlation {s['correlation']:.2f}, lag "
                         f"{s['lag_frames']:+.1f} frames")
+        sqm = s["cepstral_espeak"] / s["cepstral_diphone"]
+        sds = lipsync["voice"]["train_seconds"]
         m["C-3"].append(f"cepstral distance to the speaker: diphone voice {s['cepstral_diphone']:.2f}"
                         f", eSpeak {s['cepstral_espeak']:.2f} (ratio "
                         f"{s['cepstral_diphone'] / s['cepstral_espeak']:.2f}); bank "
                         f"{lipsync['voice']['diphones']} diphones from "
-                        f"{len(lipsync['train'])} clips ({lipsync['voice']['train_seconds']:.0f} s)")
+                        f"{len(lipsync['train'])} clips ({sds:.0f} s); eq. 6.3 SEM = SQM / SDS "
+                        f"= {sqm:.2f} / {sds:.0f} s = {sqm / sds:.3f} per s (SC = 1, SQM = eSpeak's "
+                        "distance over the diphone voice's, SDS = seconds of recorded speech)")
         m["C-4"].append(f"lip-sync lag {s['lag_frames']:+.1f} frames at {lipsync['fps']} fps")
         m["C-9"].append(f"per character: 1 photo ({lipsync['base']['clip']} frame "
                         f"{lipsync['base']['frame']}) + {lipsync['voice']['train_seconds']:.0f} s "
@@ -60,6 +64,12 @@ def rows(realism: dict | None = None, lipsync: dict | None = None,
         if ms is not None:
             m["C-8"].append(f"{ms:.0f} ms per new frame at {timeliness['render']['size']}px "
                             f"on {timeliness['machine']['cpu']} (thesis: 150 ms on a 1 GHz PC)")
+        kinds: dict[str, int] = {}
+        for st in timeliness["inputs"].get("ftf_states", []):
+            kinds[st.split(":")[0]] = kinds.get(st.split(":")[0], 0) + 1
+        if kinds:
+            m["C-2"].append("actions in the demo character's FTF library: " + ", ".join(
+                f"{n} {k}" for k, n in sorted(kinds.items())) + " (talking, expressions, head moves)")
         m["C-9"].append(f"FTF library {timeliness['inputs']['ftf_files']} files, "
                         f"{timeliness['inputs']['ftf_bytes'] / 1024:.0f} KiB; base photo "
                         f"{timeliness['inputs']['base_pixels']} pixels")

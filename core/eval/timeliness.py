@@ -122,10 +122,13 @@ def real_time_factor(character, size: int, quick: bool, cancelled=None) -> dict:
 
 
 def inputs(character) -> dict:
+    """What the character needs: one photo and its FTF library (which states it holds)."""
+    from core.character.ftf_library import load_library
     files = character.ftf_files()
     h, w = character.image.shape[:2]
+    states = sorted(load_library(character))
     return {"character": character.name, "base_pixels": f"{w}x{h}", "ftf_files": len(files),
-            "ftf_bytes": sum(f.stat().st_size for f in files)}
+            "ftf_bytes": sum(f.stat().st_size for f in files), "ftf_states": states}
 
 
 def run_timeliness(*, sizes=None, generators=("fix", "morph"), quick: bool = False,

@@ -47,7 +47,8 @@ def test_all_writes_the_combined_table(imm, grid, tmp_path):
     assert {"realism", "lipsync", "timeliness", "criteria"} <= set(data)
     by = {r["code"]: r["measured"] for r in data["criteria"]}
     assert "eq. 6.2" in by["C-1"] and "lip-sync" in by["C-1"]
-    assert "fps" in by["C-4"] and "cepstral" in by["C-3"]
+    assert "fps" in by["C-4"] and "cepstral" in by["C-3"] and "eq. 6.3" in by["C-3"]
+    assert "viseme" in by["C-2"] and "personalization" in by["C-2"]
     assert by["C-5"] == by["C-6"] == by["C-7"] == "not measured"
     md = (out / "report.md").read_text()
     for png in ("realism_strip.png", "lipsync_mouth.png", "timeliness_fps.png"):
