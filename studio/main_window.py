@@ -11,15 +11,16 @@ from __future__ import annotations
 from pathlib import Path
 
 from PySide6.QtCore import QSettings, Qt, QTimer, Signal
-from PySide6.QtGui import QAction, QKeySequence, QUndoStack
+from PySide6.QtGui import QUndoStack
 from PySide6.QtWidgets import (QDockWidget, QFileDialog, QMainWindow, QMessageBox, QTabWidget,
-                               QToolBar, QUndoView, QWidget)
+                               QUndoView, QWidget)
 
 from core.commands import Command
 from core.errors import ShowFaceError
 from core.project import Project, store
 from studio.editor.feature_editor import FeatureEditor
 from studio.images.image_sets_panel import ImageSetsPanel
+from studio.menus import help_text, install_menus
 from studio.runner import TaskProgress, TaskRunner
 from studio.tester.ftf_tester import FtfTester
 from studio.undo import push as push_on
@@ -262,19 +263,19 @@ class MainWindow(QMainWindow):
             return
         items = [str(folder)] + [p for p in self.recent_projects() if p != str(folder)]
         self.settings.setValue(RECENT_KEY, items[:MAX_RECENT])
-        self._fill_recent_menu()
+        self.fill_recent_menu()
 
-    def _fill_recent_menu(self) -> None:
+    def fill_recent_menu(self) -> None:
         self.recent_menu.clear()
         for path in self.recent_projects():
-            self.recent_menu.addAction(path, lambda p=path: self._open_checked(p))
+            self.recent_menu.addAction(path, lambda p=path: self.open_checked(p))
         self.recent_menu.setEnabled(bool(self.recent_projects()))
 
-    def _open_checked(self, folder: str) -> None:
-        if self._may_discard():
+    def open_checked(self, folder: str) -> None:
+        if self.may_discard():
             self.open_project(folder)
 
-    def _may_discard(self) -> bool:
+    def may_discard(self) -> bool:
         if not self.modified:
             return True
         answer = self.ask_unsaved()
@@ -282,77 +283,17 @@ class MainWindow(QMainWindow):
 
     # --- menus -----------------------------------------------------------------------------------
     def _make_menus(self) -> None:
-        file_menu = self.menuBar().addMenu("&File")
-
-        def add(menu, text, key, slot):
-            action = QAction(text, self)
-            if key:
-                action.setShortcut(QKeySequence(key))
-            action.triggered.connect(slot)
-            menu.addAction(action)
-            return action
-        add(file_menu, "&New project…", QKeySequence.StandardKey.New,
-            lambda: self._may_discard() and (f := self.ask_folder("New project folder")) and self.new_project(f))
-        add(file_menu, "&Open project…", QKeySequence.StandardKey.Open,
-            lambda: (f := self.ask_folder("Open a project folder")) and self._open_checked(f))
-        self.recent_menu = file_menu.addMenu("Open &recent")
-        self._fill_recent_menu()
-        add(file_menu, "Import &photos…", "Ctrl+I", self.images_panel.ask_import)
-        add(file_menu, "&Save", QKeySequence.StandardKey.Save, self.save)
-        add(file_menu, "Save &as…", QKeySequence.StandardKey.SaveAs, lambda: self.save_as())
-        file_menu.addSeparator()
-        add(file_menu, "&Quit", QKeySequence.StandardKey.Quit, self.close)
-        edit = self.menuBar().addMenu("&Edit")
-        undo = self.undo_stack.createUndoAction(self, "&Undo")
-        undo.setShortcut(QKeySequence.StandardKey.Undo)
-        redo = self.undo_stack.createRedoAction(self, "&Redo")
-        redo.setShortcuts([QKeySequence.StandardKey.Redo, QKeySequence("Ctrl+Y")])
-        edit.addActions([undo, redo])
-        marking = self.menuBar().addMenu("&Marking")
-        marking.addActions(self.editor.actions_)
-        marking.addSeparator()
-        add(marking, "&Learn FTFs", "Ctrl+L", lambda: self.images_panel.learn())
-        add(marking, "Next photo", "Ctrl+PgDown", lambda: self.images_panel.step(1))
-        add(marking, "Previous photo", "Ctrl+PgUp", lambda: self.images_panel.step(-1))
-        self.view_menu = self.menuBar().addMenu("&View")
-        for dock in (self.images_dock, self.undo_dock):
-            self.view_menu.addAction(dock.toggleViewAction())
-        help_menu = self.menuBar().addMenu("&Help")
-        add(help_menu, "&Keyboard and mouse", "F1", self.show_help)
-        toolbar = QToolBar("Marking")
-        toolbar.setObjectName("marking_toolbar")
-        # short fixed names in the toolbar (the menu's say what they undo)
-        for text, slot, signal in (("Undo", self.undo_stack.undo, self.undo_stack.canUndoChanged),
-                                   ("Redo", self.undo_stack.redo, self.undo_stack.canRedoChanged)):
-            action = toolbar.addAction(text, slot)
-            action.setEnabled(False)
-            signal.connect(action.setEnabled)
-        toolbar.addSeparator()
-        toolbar.addActions(self.editor.actions_[:8])
-        self.addToolBar(toolbar)
-
-    def help_text(self) -> str:
-        rows = [(a.text().replace("&", ""), a.shortcut().toString())
-                for a in self.findChildren(QAction) if not a.shortcut().isEmpty()]
-        keys = "".join(f"<tr><td>{t}</td><td><b>{k}</b></td></tr>" for t, k in sorted(set(rows)))
-        return ("<h3>Marking with the mouse</h3><ul>"
-                "<li>Pick a feature in the list, then click on the photo to add its points "
-                "(a click on a segment inserts a point there).</li>"
-                "<li>Drag a point to move it; right-click (or Ctrl+click) deletes it; "
-                "Shift+drag grabs a point of any feature and selects that feature.</li>"
-                "<li>Arrow keys nudge the last point (Shift: 10 px); Delete removes it.</li>"
-                "<li>Wheel zooms, middle button or Space+drag pans.</li></ul>"
-                f"<h3>Keys</h3><table>{keys}</table>")
+        install_menus(self)
 
     def show_help(self) -> None:
-        box = QMessageBox(QMessageBox.Icon.Information, "ShowFace Studio help", self.help_text(),
+        box = QMessageBox(QMessageBox.Icon.Information, "ShowFace Studio help", help_text(self),
                           QMessageBox.StandardButton.Ok, self)
         box.setAttribute(Qt.WidgetAttribute.WA_DeleteOnClose)
         box.open()
 
     # --- closing --------------------------------------------------------------------------------
     def closeEvent(self, event) -> None:
-        if not self._may_discard():
+        if not self.may_discard():
             event.ignore()
             return
         self.settings.setValue("geometry", self.saveGeometry())
