@@ -112,8 +112,9 @@ def _measure(pred: FaceFeatures, image: np.ndarray, real: FaceFeatures, real_img
     aligned = align_image(image, pred, real, ANNOTATED_LINES, (wid, h))
     img = regional_distance(aligned, real_img, real)
     v = geometric_validity(pred, neutral)
-    return {"feature_D": float(total), "feature_regions": regions, "image_D": img["D"],
-            "image_regions": img["regions"], "valid": v.ok, "failed": v.failed(),
+    return {"feature_D": float(total), "feature_D_px": float(total * unit),
+            "feature_D_width": float(total * unit / wid), "feature_regions": regions,
+            "image_D": img["D"], "image_regions": img["regions"], "valid": v.ok, "failed": v.failed(),
             "eye_tilt_deg": float(v.checks.get("eye_corners_level", (True, 0.0))[1]),
             "mouth_asymmetry": mouth_asymmetry(pred, neutral), "aligned": aligned}
 
@@ -128,7 +129,8 @@ def _summary(rows: list[dict], floor_rows: list[dict]) -> dict:
                for k in rows[0]["feature_regions"]}
     img_regions = {k: float(np.mean([r["image_regions"].get(k, np.nan) for r in rows]))
                    for k in rows[0]["image_regions"]}
-    return {"feature_D_iod": mean("feature_D"),
+    return {"feature_D_iod": mean("feature_D"), "feature_D_px": mean("feature_D_px"),
+            "feature_D_image_width": mean("feature_D_width"),
             "feature_D_iod_median": float(np.median([r["feature_D"] for r in rows])),
             "feature_ratio_to_floor": float(np.mean([r["feature_D"] / f["feature_D"]
                                                      for r, f in zip(rows, floor_rows)])),

@@ -140,6 +140,10 @@ def realism_section(r: dict, strip: bool, prefix: str = "") -> list[str]:
                      "valid", "folded", "asym."], body)
         md += [f"Real photos: {100 * v['real_photo_validity_pass']:.0f}% pass the same rules; "
                f"their mouth asymmetry is {v['real_photo_mouth_asymmetry_iod']:.3f} IOD.", ""]
+        px = ", ".join(f"{g} {v[g]['feature_D_px']:.1f} px "
+                       f"({100 * v[g]['feature_D_image_width']:.1f}%)" for g in gens)
+        md += [f"Mean misplacement in the photo's pixels (and as a share of its width; the "
+               f"thesis reports under 5%): {px}.", ""]
         if r["state_codes"][s] == 6:
             md += ["State 6 is each person's *free* expression (often an open mouth, but not the "
                    "same action from person to person), so an FTF learned from the others cannot "
