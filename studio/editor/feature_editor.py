@@ -88,7 +88,8 @@ class FeatureEditor(QWidget):
         def act(text, key, slot, tip, checkable=False):
             a = QAction(text, self)
             a.setShortcut(QKeySequence(key))
-            a.setShortcutContext(Qt.ShortcutContext.WindowShortcut)
+            # only while working in the editor: other panels (the timeline) use single keys too
+            a.setShortcutContext(Qt.ShortcutContext.WidgetWithChildrenShortcut)
             a.setToolTip(f"{tip} ({key})")
             a.setStatusTip(tip)
             a.setCheckable(checkable)

@@ -190,3 +190,21 @@ def test_new_photo_starts_from_the_automatic_guess(window, plain_photo, imm, qtb
     assert window.undo_stack.undoText().startswith("automatic first guess")
     window.undo_stack.undo()
     assert not features.lines
+
+
+def test_marking_keys_work_in_the_editor(window, plain_photo, qtbot):
+    image_id, editor = _open_plain(window, plain_photo)
+    features = window.project.image(image_id).features
+    editor.list.select_name("Nose")
+    for x, y in NOSE:
+        click(editor.canvas, x, y)
+    editor.canvas.setFocus()
+    qtbot.keyClick(editor.canvas, Qt.Key.Key_R)
+    assert editor.regions_action.isChecked()
+    qtbot.keyClick(editor.canvas, Qt.Key.Key_BracketRight)
+    assert editor.list.current_name() == "HighLipTop"
+    if marking_ops.available("smooth"):
+        editor.list.select_name("Nose")
+        editor.canvas.setFocus()
+        qtbot.keyClick(editor.canvas, Qt.Key.Key_S)
+        assert len(features.lines["Nose"].points) > len(NOSE)
