@@ -100,6 +100,7 @@ class PreviewPanel(QWidget):
             action.setShortcutContext(Qt.ShortcutContext.WidgetWithChildrenShortcut)
             action.triggered.connect(slot)
             self.addAction(action)
+        session.document_replaced.connect(lambda: self.play_button.setText("▶ Play"))
         session.changed.connect(self._story_changed)
         session.events_changed.connect(self._story_changed)
         session.time_changed.connect(self._time_changed)

@@ -14,6 +14,7 @@ from core.authoring import block_edits as be
 from core.authoring.layout import Block, Group, Section
 from core.authoring.palette import KINDS, TITLES, add_act
 from core.errors import ShowFaceError
+from core.fml import model as m
 from studio.timeline.scene import TimelineScene
 
 MIME = "application/x-showface-block"
@@ -114,6 +115,7 @@ class TimelinePanel(QWidget):
         for key, text, shortcut, slot in (
                 ("act", "New act", None, self.new_act),
                 ("split", "Split", "S", self.split_selected),
+                ("duplicate", "Duplicate", "Ctrl+D", self.duplicate_selected),
                 ("delete", "Delete", QKeySequence.StandardKey.Delete, self.delete_selected),
                 ("zoom_in", "Zoom +", "Ctrl+=", lambda: self.view.zoom(1.25)),
                 ("zoom_out", "Zoom −", "Ctrl+-", lambda: self.view.zoom(0.8)),
@@ -179,6 +181,25 @@ class TimelinePanel(QWidget):
             self.session.tell(str(exc))
             return
         self.session.select(None)
+        self.session.push(command)
+
+    def duplicate_selected(self) -> None:
+        """A copy of the selected block right after it, on the same lane."""
+        sel = self.session.selection
+        if not isinstance(sel, Block) or not sel.editable:
+            self.session.tell("select a block of your own to duplicate (not one from a template)")
+            return
+        from core.authoring.palette import add_block
+        from core.fml.templates import clone
+        copy = clone(sel.node)
+        copy.begin = copy.end = copy.ev_val = None
+        if copy.duration is None and not isinstance(copy, m.Talk):
+            copy.duration = str(int(round(sel.end_ms - sel.start_ms)))
+        try:
+            command = add_block(self.session.doc, self.session.layout(), copy, sel.end_ms, sel.lane)
+        except ShowFaceError as exc:
+            self.session.tell(str(exc))
+            return
         self.session.push(command)
 
     def delete_selected(self) -> None:

@@ -241,3 +241,16 @@ def test_acts_group_length_and_fit(qtbot, panels):
     tl.actions_["fit"].trigger()
     end_x = g.x(session.layout().duration_ms)
     assert tl.view.viewport().width() - 80 < end_x <= tl.view.viewport().width()
+
+
+def test_duplicate_a_block(qtbot, panels):
+    tl, session = panels.timeline, panels.session
+    tl.scene.flush()
+    expr = next(b for b in session.layout().blocks if "surprise" in b.label)
+    session.select(expr)
+    tl.actions_["duplicate"].trigger()
+    tl.scene.flush()
+    both = sorted((b for b in session.layout().blocks if "surprise" in b.label), key=lambda b: b.start_ms)
+    assert len(both) == 2
+    assert both[1].start_ms == pytest.approx(expr.end_ms, abs=41)
+    assert both[1].end_ms - both[1].start_ms == pytest.approx(expr.end_ms - expr.start_ms)
