@@ -6,9 +6,16 @@ import numpy as np
 import pytest
 from skimage.metrics import structural_similarity
 
-from conftest_warp import imm_pair
 from core.errors import ShowFaceError
+from core.face.imm import load_asf
 from core.face.morph import FlowMorph, dense_flow
+
+
+def imm_pair(folder, stem: str):
+    """An IMM photo (RGB) and its ASF landmarks as FaceFeatures (core.face.imm)."""
+    bgr = cv2.imread(str(folder / f"{stem}.jpg"), cv2.IMREAD_COLOR)
+    assert bgr is not None, stem
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), load_asf(folder / f"{stem}.asf")
 
 
 def _stem(imm, subject, state):

@@ -6,13 +6,22 @@ import cv2
 import numpy as np
 import pytest
 
-from conftest_warp import imm_features, imm_pair
 from core.errors import ShowFaceError
+from core.face.imm import load_asf
 from core.face.align import remove_rigid_motion
 from core.face.newareas import (GENERIC_INMOUTH, enhance_hidden_side, fill_mouth,
                                 generic_inmouth_image, load_inmouth, mouth_mask, stretch_mask)
 from core.face.regions import mouth_interior, mouth_width
 from core.face.warp import FixWarper
+
+imm_features = load_asf
+
+
+def imm_pair(folder, stem: str):
+    """An IMM photo (RGB) and its ASF landmarks as FaceFeatures (core.face.imm)."""
+    bgr = cv2.imread(str(folder / f"{stem}.jpg"), cv2.IMREAD_COLOR)
+    assert bgr is not None, stem
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), load_asf(folder / f"{stem}.asf")
 
 
 def _luma(a):

@@ -4,12 +4,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from conftest_warp import imm_features
 from core.errors import ShowFaceError
 from core.face.features import FaceFeatures, FeatureLine
 from core.face.imm import load_asf
 from core.face.regions import (PATCH_FEATURES, PATCH_NAMES, face_frame, islands, mouth_interior,
                                patch_labels)
+
+imm_features = load_asf
 
 
 @pytest.fixture(scope="module")

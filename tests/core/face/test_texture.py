@@ -1,14 +1,22 @@
 """Texture transformation (§4.6) on real IMM photos."""
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 
-from conftest_warp import imm_pair
 from core.errors import ShowFaceError
+from core.face.imm import load_asf
 from core.face.newareas import mouth_mask
 from core.face.texture import TextureChange, area_polygon
 from core.face.warp import warp_image
+
+
+def imm_pair(folder, stem: str):
+    """An IMM photo (RGB) and its ASF landmarks as FaceFeatures (core.face.imm)."""
+    bgr = cv2.imread(str(folder / f"{stem}.jpg"), cv2.IMREAD_COLOR)
+    assert bgr is not None, stem
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), load_asf(folder / f"{stem}.asf")
 
 
 def _stem(imm, subject, state):

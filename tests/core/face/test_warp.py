@@ -7,11 +7,18 @@ import numpy as np
 import pytest
 from skimage.metrics import structural_similarity
 
-from conftest_warp import imm_pair
 from core.errors import ShowFaceError
 from core.face.align import remove_rigid_motion
 from core.face.features import FaceFeatures, FeatureLine
+from core.face.imm import load_asf
 from core.face.warp import FixWarper, warp_image
+
+
+def imm_pair(folder, stem: str):
+    """An IMM photo (RGB) and its ASF landmarks as FaceFeatures (core.face.imm)."""
+    bgr = cv2.imread(str(folder / f"{stem}.jpg"), cv2.IMREAD_COLOR)
+    assert bgr is not None, stem
+    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), load_asf(folder / f"{stem}.asf")
 
 SUBJECTS = ("01", "03", "07")
 
@@ -127,7 +134,6 @@ def test_absent_lines_still_warp(imm):
 @pytest.mark.parametrize("subject", ("03", "07"))
 def test_completed_features_warp_without_folds(imm, subject):
     """With core.face.imm's estimated lines (closed Head, hair, inner lips, brow bottoms)."""
-    from core.face.imm import load_asf
 
     base = load_asf(sorted(imm.glob(f"{subject}-1*.asf"))[0], estimate=True)
     smile = load_asf(sorted(imm.glob(f"{subject}-2*.asf"))[0], estimate=True)
@@ -172,7 +178,6 @@ def test_sizes_that_are_not_a_multiple_of_the_grid(imm):
 def test_learned_ftf_targets_land_within_a_pixel(imm):
     """Targets as the animation makes them: FTFs learned on other people, applied to the base."""
     from core.face import ftf
-    from core.face.imm import load_asf
 
     asf = lambda subject, state: load_asf(sorted(imm.glob(f"{subject}-{state}*.asf"))[0])
     models = ["02", "04", "05", "06", "08", "09"]
