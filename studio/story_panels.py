@@ -30,7 +30,6 @@ class StoryPanels:
     def __init__(self, window):
         self.window = window
         self.session = StorySession(window)
-        self.session.message.connect(lambda text: None)
         self.timeline = TimelinePanel(self.session)
         self.properties = PropertiesPanel(self.session)
         self.xml = XmlView(self.session)
