@@ -1,8 +1,8 @@
 """Build the demo character in assets/demo: `python -m core.character.build_demo`.
 
 Base photo: skimage.data.astronaut(), NASA's public-domain portrait of Eileen Collins (512×512).
-Features: dlib's 68 landmarks mapped to the thesis's lines (core.face.detect when there, else
-core.character.dlib_features), with its estimates for what dlib does not see.
+Features: dlib's 68 landmarks mapped to the thesis's lines by core.face.detect, with its
+estimates for what dlib does not see (top of the head, hair line, brow bottoms, FDP points).
 FTF library: learned from real model photos in ../shared/data where a state is shown there
 (core.character.demo_ftf), the rest derived from MPEG-4 FAP semantics; ftf/README.md says which.
 """
@@ -13,6 +13,7 @@ import json
 from pathlib import Path
 
 import cv2
+import numpy as np
 
 from core.atomic import write_text_atomic
 from core.character.bundle import FORMAT
@@ -28,15 +29,14 @@ def base_photo():
 
 
 def detect_features(image):
+    """core.face.detect's first guess (dlib, with its estimates of what dlib does not see);
+    small faces (GRID's 360×288 frames) get a second try on the image upsampled twice."""
+    from core.face.detect import detect_features as detect
+    image = np.ascontiguousarray(image, dtype=np.uint8)
     try:
-        from core.face.detect import detect_features as detect  # the face area's detector
-    except ImportError:
-        detect = None
-    if detect is not None:
         return detect(image)
-    from core.character.dlib_features import detect_landmarks, features_from_landmarks
-    h, w = image.shape[:2]
-    return features_from_landmarks(detect_landmarks(image), (w, h))
+    except ShowFaceError:
+        return detect(image, upsample=2)
 
 
 def build(out: Path = ASSETS / "demo", data: Path | None = None) -> dict:
