@@ -75,6 +75,16 @@ def _features_file(image: ModelImage) -> str:
     return image.features_file or str(Path(image.image).with_suffix(".features.json"))
 
 
+def _saveable(features: FaceFeatures) -> FaceFeatures:
+    """A line of one point (being started) is not a line yet: it is left out of the file,
+    which needs two points per line."""
+    if all(len(line.points) >= 2 for line in features.lines.values()):
+        return features
+    out = features.copy()
+    out.lines = {n: l for n, l in out.lines.items() if len(l.points) >= 2}
+    return out
+
+
 def save(project: Project, folder: str | Path | None = None) -> Path:
     """Save to `folder` (save-as: the photos and other members are copied there first)."""
     target = Path(folder) if folder is not None else project.folder
@@ -88,7 +98,7 @@ def save(project: Project, folder: str | Path | None = None) -> Path:
         path = target / image.features_file
         if image.problem and path.exists() and not image.problem.endswith("photo not found"):
             shutil.copy2(path, path.with_suffix(".json.corrupt"))  # keep what the user had
-        image.features.save(path)
+        _saveable(image.features).save(path)
         if not image.problem or not image.problem.endswith("photo not found"):
             image.problem = None
     ftf_store.save_library(project.ftfs, target / project.ftf_library, project.removed_ftfs)
@@ -153,7 +163,7 @@ def autosave(project: Project) -> Path | None:
     if project.folder is None:
         return None
     data = {"format": RECOVERY_FORMAT, "saved_at": time.time(), "project": project.to_dict(),
-            "features": {im.id: im.features.to_dict() for im in project.images()},
+            "features": {im.id: _saveable(im.features).to_dict() for im in project.images()},
             "ftfs": {name: ftf_store.to_dict(f) for name, f in project.ftfs.items()}}
     path = recovery_path(project.folder)
     write_text_atomic(path, json.dumps(data))

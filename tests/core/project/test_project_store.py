@@ -43,6 +43,15 @@ def test_save_then_load_gives_the_same_project(project):
     assert again.problems == []
 
 
+def test_a_line_being_started_does_not_break_the_file(project):
+    project.images()[0].features.lines["Hair"] = FeatureLine([[300, 100]])
+    store.save(project)
+    store.autosave(project)
+    assert store.load(project.folder).problems == []
+    assert "Hair" not in store.recover(project.folder).images()[0].features.lines
+    assert "Hair" in project.images()[0].features.lines  # still there to go on marking
+
+
 def test_save_as_copies_photos_to_the_new_folder(project, tmp_path):
     store.save(project)
     store.save(project, tmp_path / "copy")
