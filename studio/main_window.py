@@ -160,7 +160,8 @@ class MainWindow(QMainWindow):
                 (project.events.features, self.images_panel.update_marked),
                 (project.events.images, self.images_panel.refresh),
                 (project.events.images, self._images_changed),
-                (project.events.ftfs, self.tester.refresh)]
+                (project.events.ftfs, self.tester.refresh),
+                (project.events.characters, self.images_panel.refresh_characters)]
 
     def _images_changed(self, _set_name: str) -> None:
         if self.editor.image_id is not None and self.editor.image_id not in {

@@ -109,3 +109,20 @@ class AddStory(Command):
         if self.added:
             self.project.stories.remove(self.path)
         self.project.events.stories.emit(self.path)
+
+
+class AddCharacter(Command):
+    """List a character folder in the project (replacing one of the same name)."""
+
+    def __init__(self, project: Project, ref):
+        self.project, self.ref = project, ref
+        self.old = list(project.characters)
+        self.label = f"make character {ref.name}"
+
+    def do(self) -> None:
+        self.project.characters = [c for c in self.old if c.name != self.ref.name] + [self.ref]
+        self.project.events.characters.emit(self.ref.name)
+
+    def undo(self) -> None:
+        self.project.characters = list(self.old)
+        self.project.events.characters.emit(self.ref.name)

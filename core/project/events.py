@@ -33,5 +33,6 @@ class ProjectEvents:
         self.images = Event()     # (set_name,) an image was added, removed or retagged
         self.features = Event()   # (image_id, feature_name) one line or point of one photo changed
         self.ftfs = Event()       # (ftf_name,) an FTF was learned, replaced or removed
+        self.characters = Event()  # (name,) a character was made or unlisted
         self.stories = Event()    # (relative path,) a story was listed or unlisted
         self.saved = Event()      # (folder,) written to disk

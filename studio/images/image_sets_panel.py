@@ -13,7 +13,8 @@ from PySide6.QtWidgets import (QComboBox, QFileDialog, QHBoxLayout, QInputDialog
 
 from core.errors import ShowFaceError
 from core.face.features import LINE_NAMES, POINT_NAMES
-from core.project.commands import AddImage, PutFtf, RemoveImage, SetState
+from core.project.characters import export_character
+from core.project.commands import AddCharacter, AddImage, PutFtf, RemoveImage, SetState
 from core.project.learning import default_transitions, learn_jobs, learning_jobs
 from core.project.photos import PHOTO_SUFFIXES, import_photo
 from core.project.states import SUGGESTED_STATES
@@ -39,6 +40,11 @@ class ImageSetsPanel(QWidget):
         self.tag_button = QPushButton("Tag")
         self.import_button = QPushButton("Import photos…")
         self.remove_button = QPushButton("Remove")
+        self.character_button = QPushButton("Make character…")
+        self.character_button.setToolTip("a character folder (photo, features, the FTF library) "
+                                         "from the selected photo, for the player and render")
+        self.characters_label = QLabel()
+        self.characters_label.setWordWrap(True)
         self.learn_button = QPushButton("Learn FTFs")
         self.learn_button.setToolTip("learn an FTF from the 'from' state to every other tagged state")
         self.learn_from = QComboBox()
@@ -47,7 +53,7 @@ class ImageSetsPanel(QWidget):
         row.addWidget(self.state, 1)
         row.addWidget(self.tag_button)
         buttons = QHBoxLayout()
-        for b in (self.import_button, self.remove_button):
+        for b in (self.import_button, self.remove_button, self.character_button):
             buttons.addWidget(b)
         learn_row = QHBoxLayout()
         learn_row.addWidget(QLabel("from"))
@@ -58,11 +64,13 @@ class ImageSetsPanel(QWidget):
         layout.addLayout(row)
         layout.addLayout(buttons)
         layout.addLayout(learn_row)
+        layout.addWidget(self.characters_label)
         self.tree.currentItemChanged.connect(self._current_changed)
         self.tag_button.clicked.connect(lambda: self.tag(self.state.currentText()))
         self.import_button.clicked.connect(self.ask_import)
         self.remove_button.clicked.connect(self.remove_current)
         self.learn_button.clicked.connect(self._learn_clicked)
+        self.character_button.clicked.connect(self.ask_character)
 
     @property
     def project(self):
@@ -89,6 +97,7 @@ class ImageSetsPanel(QWidget):
             top.setExpanded(True)
         self.tree.blockSignals(False)
         self._fill_learn_from()
+        self.refresh_characters()
 
     def _fill_learn_from(self) -> None:
         current = self.learn_from.currentText() or "neutral"
@@ -187,6 +196,30 @@ class ImageSetsPanel(QWidget):
         image_id = self.current_id()
         if image_id is not None:
             self.window_.push(RemoveImage(self.project, image_id))
+
+    def refresh_characters(self, *_args) -> None:
+        names = [c.name for c in self.project.characters]
+        self.characters_label.setText("Characters: " + (", ".join(names) if names else "none yet"))
+
+    def ask_character(self) -> None:
+        image_id = self.current_id()
+        if image_id is None:
+            self.window_.status("select a marked photo first")
+            return
+        name, ok = QInputDialog.getText(self, "Make character", "Character name:", text=image_id)
+        if ok and name.strip():
+            self.make_character(image_id, name.strip())
+
+    def make_character(self, image_id: str, name: str):
+        """Write the character folder and list it in the project (undoable); its reference."""
+        try:
+            ref = export_character(self.project, image_id, name)
+        except (ShowFaceError, OSError) as exc:
+            self.window_.show_error(exc)
+            return None
+        self.window_.push(AddCharacter(self.project, ref))
+        self.window_.status(f"character {name} written to {ref.folder}")
+        return ref
 
     def learn(self, transitions: list[tuple[str, str]] | None = None) -> int | None:
         """Learn FTFs on the task runner; the task id, or None when there is nothing to learn."""

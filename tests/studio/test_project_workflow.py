@@ -196,3 +196,16 @@ def test_autosave_timer_and_save_as(qtbot, tmp_path, imm):
     assert [im.id for im in again.images()] == [im.id for im in window.project.images()]
     assert (tmp_path / "second" / again.image(neutral_id).image).is_file()
     assert window.windowTitle().endswith(str(tmp_path / "second"))
+
+
+def test_make_a_character_for_the_player(window, qtbot, imm):
+    from core.character.bundle import load_character
+
+    neutral_id, _smile = _import_pair(window, imm)
+    _learn(window, qtbot)
+    ref = window.images_panel.make_character(neutral_id, "Subject 01")
+    assert "Subject 01" in window.images_panel.characters_label.text()
+    character = load_character(window.project.path(ref.folder))
+    assert [p.stem for p in character.ftf_files()] == ["expr_smile"]
+    window.undo_stack.undo()
+    assert "none yet" in window.images_panel.characters_label.text()

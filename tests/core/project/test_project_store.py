@@ -8,8 +8,8 @@ import pytest
 
 from core.commands import CommandStack
 from core.errors import ShowFaceError
-from core.face.features import FeatureLine
-from core.project import Project, store
+from core.face.features import FaceFeatures, FeatureLine
+from core.project import ModelImage, Project, store
 from core.project.commands import AddImage, AddStory, PutFtf, RemoveImage, SetState
 from core.project.photos import import_photo, read_rgb
 from core.project.states import check_state, ftf_name, imm_state
@@ -181,3 +181,28 @@ def test_salvage_rebuilds_a_project_whose_file_is_corrupt(project):
     store.save(rebuilt)
     assert (project.folder / "project.json.corrupt").read_text() == "garbage"
     assert store.load(project.folder).problems == []
+
+
+def test_character_from_a_marked_photo_loads_as_a_character(project):
+    from core.character.bundle import load_character
+    from core.project.characters import character_path, export_character
+    from core.project.commands import AddCharacter
+    from core.project.learning import learn_jobs, learning_jobs
+
+    project.ftfs.update(learn_jobs(learning_jobs(project, [("neutral", "expr:smile")])))
+    first = project.images()[0]
+    ref = export_character(project, first.id, "Subject one")
+    stack = CommandStack()
+    stack.push(AddCharacter(project, ref))
+    character = load_character(character_path(project, ref))
+    assert character.name == "Subject one" and character.image.shape == (480, 640, 3)
+    assert character.features.lines.keys() == first.features.lines.keys()
+    assert [p.name for p in character.ftf_files()] == ["expr_smile.json"]
+    store.save(project)
+    assert [c.name for c in store.load(project.folder).characters] == ["Subject one"]
+    stack.undo()
+    assert project.characters == []
+    blank = ModelImage("blank", first.image, "neutral", "", FaceFeatures())
+    stack.push(AddImage(project, "blank", blank))
+    with pytest.raises(ShowFaceError):
+        export_character(project, "blank", "x")  # nothing marked on it yet
