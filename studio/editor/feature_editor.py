@@ -103,11 +103,14 @@ class FeatureEditor(QWidget):
         self.detect_action = act("Guess", "D", lambda: self.detect(), "automatic first guess of all features")
         self.regions_action = act("Regions", "R", self.canvas.set_show_regions,
                                   "show the facial regions and patches", checkable=True)
+        self.clear_action = act("Clear", "Shift+Del", self.clear_feature,
+                                "remove the selected line or point to mark it again")
         self.fit_action = act("Fit", "F", self.canvas.fit, "fit the photo in the view")
         self.next_action = act("Next feature", "]", lambda: self._step(1), "select the next feature")
         self.prev_action = act("Previous feature", "[", lambda: self._step(-1), "select the previous feature")
         return [self.smooth_action, self.smooth_all_action, self.snap_action, self.snap_all_action,
                 self.mirror_action, self.detect_action, self.regions_action, self.fit_action,
+                self.clear_action,
                 self.next_action, self.prev_action]
 
     def _feature_selected(self) -> None:
@@ -227,6 +230,17 @@ class FeatureEditor(QWidget):
                 self.window_.status(f"snapped {len(lines)} line(s) to edges")
         self.window_.runner.run("snapping to edges", snap_lines, original.copy(), names, self.photo,
                                 on_done=done, on_error=self.window_.show_error)
+
+    def clear_feature(self) -> None:
+        name, f = self.list.current_name(), self._features()
+        if f is None or (name not in f.lines and name not in f.points):
+            self.window_.status("select a marked feature to clear")
+            return
+        if name in f.lines:
+            self._replace({name: None}, f"clear {name}")
+        else:
+            self._replace({}, f"clear {name}", {name: None})
+        self.window_.status(f"{name} cleared: click on the photo to mark it again")
 
     def mirror(self) -> None:
         name = self.list.current_name()

@@ -208,3 +208,16 @@ def test_marking_keys_work_in_the_editor(window, plain_photo, qtbot):
         editor.canvas.setFocus()
         qtbot.keyClick(editor.canvas, Qt.Key.Key_S)
         assert len(features.lines["Nose"].points) > len(NOSE)
+
+
+def test_clear_a_feature_and_undo(window, imm):
+    (image_id,) = window.images_panel.import_photos([imm / "01-1m.jpg"], "subject01")
+    features = window.project.image(image_id).features
+    nose, chin = features.lines["Nose"].copy(), features.points["Chin"].copy()
+    for name in ("Nose", "Chin"):
+        window.editor.list.select_name(name)
+        window.editor.clear_action.trigger()
+    assert "Nose" not in features.lines and "Chin" not in features.points
+    window.undo_stack.undo()
+    window.undo_stack.undo()
+    assert features.lines["Nose"] == nose and np.allclose(features.points["Chin"], chin)
