@@ -229,9 +229,13 @@ def layout(doc: m.Document, events=None, timing=None) -> Layout:
 def _groups(spans, branch_paths, duration):
     groups, sections, seen = [], [], set()
     for span in spans:
+        # what comes after a decision still waiting starts (and ends) where the story waits
+        start = min(span.start_ms, duration)
         end = duration if span.end_ms == math.inf else span.end_ms
         if isinstance(span.node, m.Act):
-            sections.append(Section(span.act, span.path, span.node, span.start_ms, end))
+            sections.append(Section(span.act, span.path, span.node, start, max(start, end)))
+            continue
+        if start == math.inf:
             continue
         if _inside_behaviour(span.path) or (span.path, span.start_ms) in seen:
             continue
@@ -247,7 +251,7 @@ def _groups(spans, branch_paths, duration):
             label = f"excl on {node.ev_name}"
         if getattr(node, "repeat", None) not in (None, "1"):
             label += f" ×{node.repeat}"
-        groups.append(Group(node.TAG, span.path, node, span.start_ms, end, depth, lane, label))
+        groups.append(Group(node.TAG, span.path, node, start, max(start, end), depth, lane, label))
     sections.sort(key=lambda s: s.act)
     return groups, sections
 
