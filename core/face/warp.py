@@ -27,7 +27,7 @@ from core.face.features import LINE_NAMES, POINT_NAMES, FaceFeatures
 from core.face.regions import (HEAD_RAYS, PATCH_FEATURES, PATCH_NAMES, closest_on_line, face_frame,
                                island_weights, islands, patch_labels, ray_hit)
 
-FIXED_POINT_STEPS = 3
+FIXED_POINT_STEPS = 6
 NEWTON_STEPS = 3
 TARGET_CORRECTIONS = 2
 PRUNE = 2e-3
@@ -308,8 +308,8 @@ class FixWarper:
         Fs = self._sample_at(F, B)
         miss = np.abs(B + Fs).max(-1)
         B = -Fs
-        if miss.max() > 0.3:  # not converging here: Newton (the correction below is exact)
-            B = self._newton(F, B, miss > 0.3)
+        if miss.max() > 0.5:  # not converging here: Newton (the correction below is exact)
+            B = self._newton(F, B, miss > 0.5)
         # the coarse B misses sharp changes between close features: spread the misses at the
         # target points (K is built at the base points, close enough to correct in two steps)
         scale, shift = self._to_index
