@@ -12,7 +12,7 @@ def test_bench_fix_reports_times_and_ratios():
     result = fix.run(quick=True)
     for key in ("precompute_ms", "fix_frame_ms", "bare_remap_ms", "piecewise_affine_ms"):
         assert result[key] > 0
-    for key in ("fix_over_remap", "fix_over_remap_best", "piecewise_affine_over_fix"):
+    for key in ("fix_over_remap_median", "fix_over_remap_best", "piecewise_affine_over_fix"):
         assert result[key] > 0
     assert result["landing_error_px_mean"] < 1.0
 
@@ -21,4 +21,4 @@ def test_showface_bench_fix_json(project_root):
     out = subprocess.run([sys.executable, "-m", "core.cli", "bench", "fix", "--json", "--quick"],
                          cwd=project_root, capture_output=True, text=True, timeout=300)
     assert out.returncode == 0, out.stderr
-    assert "fix_over_remap" in json.loads(out.stdout)
+    assert "fix_over_remap_best" in json.loads(out.stdout)
