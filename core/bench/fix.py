@@ -261,11 +261,13 @@ def compare_generators(quick: bool = False) -> dict:
         box = (slice(int(lo[1] - pad), int(hi[1] + pad)), slice(int(lo[0] - pad), int(hi[0] + pad)))
         gray = lambda a: cv2.cvtColor(a, cv2.COLOR_RGB2GRAY)[box]
         score = lambda a: float(structural_similarity(gray(a), gray(real), data_range=255))
+        morph.apply(img, fb, 1.0)
         t0 = time.perf_counter()
         morphed = morph.apply(img, fb, 1.0)
         times["morph"].append(time.perf_counter() - t0)
         warper = FixWarper(img, fb)
         target = ftf_mod.apply(one, fb)
+        warper.warp(target)  # warm-up, as for the morph's first call below
         t0 = time.perf_counter()
         fixed_one = warper.warp(target)
         times["fix"].append(time.perf_counter() - t0)
