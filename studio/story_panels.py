@@ -44,6 +44,7 @@ class StoryPanels:
         # the story is the studio's centre: give the timeline room under the editor tabs (once
         # the window has its size; a saved window state wins over this)
         QTimer.singleShot(0, self.arrange_docks)
+        self.timeline.scene.edit_requested.connect(self.edit_properties)
         self.export_dialog: ExportDialog | None = None
         self._menu()
         window.project_changed.connect(self.project_changed)
@@ -57,6 +58,12 @@ class StoryPanels:
                            Qt.Orientation.Vertical)
         window.resizeDocks([self.preview_dock], [max(480, window.width() // 3)], Qt.Orientation.Horizontal)
         window.resizeDocks([self.preview_dock, self.properties_dock], [3, 2], Qt.Orientation.Vertical)
+
+    def edit_properties(self, block) -> None:
+        self.session.select(block)
+        self.properties_dock.show()
+        self.properties_dock.raise_()
+        QTimer.singleShot(0, self.properties.focus_first)   # after the view has taken the click
 
     def _menu(self) -> None:
         menu = self.window.menuBar().addMenu("&Story")

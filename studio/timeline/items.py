@@ -88,6 +88,10 @@ class BlockItem(LabelledRect):
                           event.scenePos().y())
         event.accept()
 
+    def mouseDoubleClickEvent(self, event) -> None:
+        self.controller.edit_requested.emit(self.block)
+        event.accept()
+
     def mouseMoveEvent(self, event) -> None:
         if self._drag is None:
             return

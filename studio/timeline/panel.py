@@ -119,7 +119,8 @@ class TimelinePanel(QWidget):
                 ("delete", "Delete", QKeySequence.StandardKey.Delete, self.delete_selected),
                 ("zoom_in", "Zoom +", "Ctrl+=", lambda: self.view.zoom(1.25)),
                 ("zoom_out", "Zoom −", "Ctrl+-", lambda: self.view.zoom(0.8)),
-                ("fit", "Fit", "Ctrl+0", self.fit)):
+                ("fit", "Fit", "Ctrl+0", self.fit),
+                ("cancel", "Esc", "Escape", lambda: self.arm(None))):
             action = QAction(text, self)
             if shortcut:
                 action.setShortcut(QKeySequence(shortcut))
@@ -127,6 +128,8 @@ class TimelinePanel(QWidget):
             action.triggered.connect(slot)
             self.addAction(action)
             self.actions_[key] = action
+            if key == "cancel":
+                continue
             button = QToolButton()
             button.setDefaultAction(action)
             bar.addWidget(button)

@@ -109,6 +109,16 @@ class PropertiesPanel(QWidget):
         self.fields[name] = field
         self.form.addRow(name, field)
 
+    def focus_first(self) -> None:
+        """Put the cursor in the first field (the block was double-clicked)."""
+        for name in ("text", "val", "type", "name", "repeat", "begin"):
+            field = self.fields.get(name)
+            if field is not None:
+                field.setFocus()
+                if isinstance(field, QLineEdit):
+                    field.selectAll()
+                return
+
     def value(self, name: str) -> str:
         field = self.fields[name]
         return field.currentText() if isinstance(field, QComboBox) else field.text()

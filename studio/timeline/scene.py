@@ -27,6 +27,7 @@ LANE_STATE_COLOR = {"taken": "#2e7d32", "waiting": "#c77700", "not taken": "#777
 
 class TimelineScene(QGraphicsScene):
     tool_used = Signal()
+    edit_requested = Signal(object)     # a block double-clicked: edit its properties
 
     def __init__(self, session, parent=None):
         super().__init__(parent)

@@ -254,3 +254,19 @@ def test_duplicate_a_block(qtbot, panels):
     assert len(both) == 2
     assert both[1].start_ms == pytest.approx(expr.end_ms, abs=41)
     assert both[1].end_ms - both[1].start_ms == pytest.approx(expr.end_ms - expr.start_ms)
+
+
+def test_double_click_edits_and_escape_disarms(qtbot, panels):
+    from PySide6.QtCore import QEvent
+    from tests.studio.gui_driving import send_mouse
+    tl, session = panels.timeline, panels.session
+    tl.scene.flush()
+    expr = next(b for b in session.layout().blocks if "surprise" in b.label)
+    p = tl.block_point(expr.id)
+    send_mouse(tl.view, QEvent.Type.MouseButtonDblClick, p.x(), p.y())
+    assert session.selection.id == expr.id
+    qtbot.waitUntil(lambda: panels.properties.fields["val"].hasFocus(), timeout=3000)
+    qtbot.mouseClick(tl.buttons["talk"], Qt.MouseButton.LeftButton)
+    assert tl.scene.tool is not None
+    tl.actions_["cancel"].trigger()
+    assert tl.scene.tool is None and not tl.buttons["talk"].isChecked()
