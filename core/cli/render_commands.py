@@ -81,7 +81,9 @@ def register(sub) -> None:
                    help="out.mp4, out.wav, out.fap, or a folder for a PNG sequence")
     p.add_argument("--fps", type=int, default=None, help="frame rate (default: the story's, else 25)")
     p.add_argument("--size", type=int, default=512, help="the longer side of the frames in pixels")
-    p.add_argument("--generator", default="fix", help="video kernel: fix (default) or morph")
+    from core.render.generators import available
+    p.add_argument("--generator", default="fix",
+                   help="video kernel: " + ", ".join(sorted(available())) + " (default fix)")
     p.add_argument("--features-out", default=None,
                    help="write each frame's features as JSON lines to this file")
     p.add_argument("--event", action="append", metavar="NAME=VALUE",
