@@ -261,16 +261,12 @@ def compare_generators(quick: bool = False) -> dict:
         box = (slice(int(lo[1] - pad), int(hi[1] + pad)), slice(int(lo[0] - pad), int(hi[0] + pad)))
         gray = lambda a: cv2.cvtColor(a, cv2.COLOR_RGB2GRAY)[box]
         score = lambda a: float(structural_similarity(gray(a), gray(real), data_range=255))
-        morph.apply(img, fb, 1.0)
-        t0 = time.perf_counter()
         morphed = morph.apply(img, fb, 1.0)
-        times["morph"].append(time.perf_counter() - t0)
+        times["morph"].append(_median_ms(lambda: morph.apply(img, fb, 1.0), 3))
         warper = FixWarper(img, fb)
         target = ftf_mod.apply(one, fb)
-        warper.warp(target)  # warm-up, as for the morph's first call below
-        t0 = time.perf_counter()
         fixed_one = warper.warp(target)
-        times["fix"].append(time.perf_counter() - t0)
+        times["fix"].append(_median_ms(lambda: warper.warp(target), 5))
         scores["unchanged"].append(score(img))
         scores["morph"].append(score(morphed))
         scores["fix_one_model"].append(score(fixed_one))
@@ -278,6 +274,6 @@ def compare_generators(quick: bool = False) -> dict:
     out = {f"smile_mouth_ssim_{k}": round(float(np.mean(v)), 4) for k, v in scores.items()}
     out["smile_compared_on_people"] = len(bases)
     out["smile_fix_models"] = 1 + len(many)
-    out["morph_frame_ms"] = round(1e3 * float(np.median(times["morph"])), 2)
-    out["fix_frame_ms_imm"] = round(1e3 * float(np.median(times["fix"])), 2)  # 640×480
+    out["morph_frame_ms"] = round(float(np.median(times["morph"])), 2)
+    out["fix_frame_ms_imm"] = round(float(np.median(times["fix"])), 2)  # 640×480
     return out
