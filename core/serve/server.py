@@ -26,6 +26,7 @@ from websockets.exceptions import ConnectionClosed
 from websockets.http11 import Response
 
 from core.errors import ShowFaceError
+from core.render.generators import generator_class
 from core.serve.protocol import Limits, RateLimit, notice, parse_request, reply
 from core.serve.session import Session
 
@@ -61,6 +62,7 @@ class ShowFaceServer:
         player besides this server's own page."""
         self.character, self.host, self.port = character, host, int(port)
         self.allow_origins = {o.rstrip("/") for o in allow_origins}
+        generator_class(generator)   # an unknown kernel is refused now, not at every page's connect
         self.size, self.generator = int(size), generator
         self.limits = limits or Limits()
         self.sessions: set[Session] = set()

@@ -37,7 +37,9 @@ def test_serve_starts_answers_and_stops(project_root):
 @pytest.mark.parametrize("args, says", [
     (["-c", "no-such-character"], "no-such-character"),
     (["-c", "demo", "--port", "70000"], "--port 70000"),
-    (["-c", "demo", "--max-kib", "0"], "--max-kib 0")])
+    (["-c", "demo", "--max-kib", "0"], "--max-kib 0"),
+    # refused at start, not when the first page connects (it would fail every page instead)
+    (["-c", "demo", "--port", "0", "--generator", "no-such-kernel"], "no-such-kernel")])
 def test_bad_arguments_are_exit_2_without_traceback(project_root, args, says):
     r = subprocess.run([*SHOWFACE, "serve", *args], cwd=project_root, capture_output=True,
                        text=True, timeout=60)
