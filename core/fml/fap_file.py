@@ -62,7 +62,16 @@ def dumps(seq: FapSequence) -> str:
 
 
 def write(seq: FapSequence, path: str | Path) -> None:
-    write_text_atomic(path, dumps(seq))
+    path = Path(path)
+    if path.is_dir():   # the atomic rename would fail on it (or replace an empty folder)
+        raise ShowFaceError("is a folder, not a file name", file=str(path),
+                            hint="give a file name such as story.fap")
+    text = dumps(seq)
+    try:
+        write_text_atomic(path, text)
+    except OSError as exc:
+        raise ShowFaceError(f"cannot write the file: {exc.strerror or exc}", file=str(path),
+                            hint="choose a folder you can write to") from None
 
 
 def loads(text: str, source: str | Path | None = None) -> FapSequence:

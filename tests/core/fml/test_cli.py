@@ -71,6 +71,17 @@ def test_fap_writes_a_file_at_the_given_rate(tmp_path, capsys):
     assert main(["fap", DEMO, "-o", str(out), "--fps", "0"]) == 2
 
 
+def test_fap_to_a_folder_or_an_unwritable_place_is_exit_2(tmp_path, capsys):
+    assert main(["fap", DEMO, "-o", str(tmp_path)]) == 2
+    assert f"{tmp_path}: is a folder" in capsys.readouterr().err
+    a_file = tmp_path / "notes.txt"
+    a_file.write_text("keep me")
+    assert main(["fap", DEMO, "-o", str(a_file / "demo.fap")]) == 2
+    err = capsys.readouterr().err
+    assert f"{a_file / 'demo.fap'}: cannot write" in err
+    assert a_file.read_text() == "keep me" and sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+
+
 def test_as_a_process_bad_input_gives_exit_2_and_no_traceback(tmp_path):
     bad = tmp_path / "bad.fml"
     bad.write_text("<fml><story><act><excl ev_name='e'/></act></story></fml>")
