@@ -100,7 +100,7 @@ class PreviewPanel(QWidget):
             action.setShortcutContext(Qt.ShortcutContext.WidgetWithChildrenShortcut)
             action.triggered.connect(slot)
             self.addAction(action)
-        session.document_replaced.connect(lambda: self.play_button.setText("▶ Play"))
+        session.document_replaced.connect(self._story_replaced)
         session.changed.connect(self._story_changed)
         session.events_changed.connect(self._story_changed)
         session.time_changed.connect(self._time_changed)
@@ -150,6 +150,9 @@ class PreviewPanel(QWidget):
         pix = QPixmap.fromImage(rgb_to_qimage(image))
         self.image.setPixmap(pix.scaled(self.image.size(), Qt.AspectRatioMode.KeepAspectRatio,
                                         Qt.TransformationMode.SmoothTransformation))
+
+    def _story_replaced(self) -> None:
+        self.play_button.setText("▶ Play")
 
     def _update_events(self) -> None:
         choices = self.session.event_choices()

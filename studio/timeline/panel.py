@@ -27,17 +27,30 @@ class TimelineView(QGraphicsView):
         self.setAlignment(Qt.AlignmentFlag.AlignLeft | Qt.AlignmentFlag.AlignTop)
         self.setViewportUpdateMode(QGraphicsView.ViewportUpdateMode.FullViewportUpdate)
         self.setAcceptDrops(True)
-        self.horizontalScrollBar().valueChanged.connect(lambda _v: scene.follow_scroll())
+        self.horizontalScrollBar().valueChanged.connect(self._scrolled)
 
-    def zoom(self, factor: float) -> None:
-        g = self.scene().geometry
+    def _scrolled(self, _value: int) -> None:
+        scene = self.scene()          # None once the scene is gone (closing)
+        if scene is not None:
+            scene.follow_scroll()
+
+    def zoom(self, factor: float, anchor: float | None = None) -> None:
+        """Zoom in time; the instant under viewport x `anchor` (default: the playhead, else the
+        left edge) stays where it is on screen."""
+        scene = self.scene()
+        g = scene.geometry
+        if anchor is None:
+            px = g.x(scene.session.time_ms) - self.mapToScene(0, 0).x()
+            anchor = px if 0 <= px <= self.viewport().width() else 0.0
+        t = g.t(self.mapToScene(int(anchor), 0).x())
         g.px_per_ms = min(2.0, max(0.01, g.px_per_ms * factor))
-        self.scene().schedule()
-        self.scene().flush()
+        scene.schedule()
+        scene.flush()
+        self.horizontalScrollBar().setValue(int(round(g.x(t) - anchor)))
 
     def wheelEvent(self, event) -> None:
         if event.modifiers() & Qt.KeyboardModifier.ControlModifier:
-            self.zoom(1.25 if event.angleDelta().y() > 0 else 0.8)
+            self.zoom(1.25 if event.angleDelta().y() > 0 else 0.8, event.position().x())
             event.accept()
             return
         super().wheelEvent(event)

@@ -47,7 +47,7 @@ class TimelineScene(QGraphicsScene):
         self._timer.timeout.connect(self.flush)
         session.changed.connect(self.schedule)
         session.events_changed.connect(self.schedule)
-        session.selection_changed.connect(lambda _s: self._show_selection())
+        session.selection_changed.connect(self._selection_changed)
         session.time_changed.connect(self._move_playhead)
         self.playhead = None
         self.loop_item = None
@@ -203,6 +203,9 @@ class TimelineScene(QGraphicsScene):
         elif isinstance(sel, Section) and self.layout is not None:
             self.session.selection = next((sc for sc in self.layout.sections
                                            if sc.node is sel.node), None)
+        self._show_selection()
+
+    def _selection_changed(self, _item) -> None:
         self._show_selection()
 
     def _show_selection(self) -> None:
