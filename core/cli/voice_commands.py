@@ -41,10 +41,26 @@ def _grid_recordings(folder: Path, limit: int | None):
     return [load_grid_clip(folder, i) for i in (ids[:limit] if limit else ids)]
 
 
+def _check_output(out: Path) -> None:
+    """Refuse an output that cannot become a voice folder before the (long) build, not after."""
+    if out.exists() and not out.is_dir():
+        raise ShowFaceError("is a file, not a voice folder", file=out,
+                            hint="give the name of a folder to write the voice to")
+    existing = out
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise ShowFaceError(f"cannot make the voice folder here: {existing} is a file", file=out,
+                            hint="choose a folder you can write to")
+
+
 def _build(args) -> int:
     from core.speech.diphone.bank import build_bank  # noqa: PLC0415
 
     folder = Path(args.dir)
+    if args.limit is not None and args.limit < 1:
+        raise ShowFaceError(f"--limit {args.limit}: give the number of recordings to use (1 or more)")
+    _check_output(Path(args.output))
     if not folder.is_dir():
         raise ShowFaceError("no such folder", file=folder)
     recs = _grid_recordings(folder, args.limit) if args.grid else _wav_recordings(folder)
@@ -58,7 +74,11 @@ def _build(args) -> int:
     bank = build_bank(recs, progress, name=name)
     if progress:
         print(file=sys.stderr)
-    bank.save(args.output)
+    try:
+        bank.save(args.output)
+    except OSError as exc:
+        raise ShowFaceError(f"cannot write the voice: {exc.strerror or exc}", file=args.output,
+                            hint="choose a folder you can write to") from None
     report = bank.report
     print(f"voice {name!r} -> {args.output}")
     print(report.summary())

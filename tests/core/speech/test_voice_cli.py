@@ -50,3 +50,22 @@ def test_build_from_grid_folder(grid, tmp_path, capsys):
     assert voice.bank.lookup("_", "b") and voice.bank.lookup("b", "I")
     utt = voice.synthesize("bin blue at a one")
     assert [p.symbol for p in utt.phonemes][:4] == ["_", "b", "I", "n"]
+
+
+def test_bad_output_or_limit_exits_2_and_keeps_what_was_there(tmp_path, capsys):
+    folder = tmp_path / "r"
+    folder.mkdir()
+    u = EspeakVoice("en-us").synthesize("hello there my friend")
+    write_wav(folder / "a.wav", u.audio, u.sample_rate)
+    (folder / "a.txt").write_text("hello there my friend")
+    a_file = tmp_path / "notes.txt"
+    a_file.write_text("keep me")
+    for target in (a_file, a_file / "voice"):
+        assert main(["voice", "build", str(folder), "-q", "-o", str(target)]) == 2
+        err = capsys.readouterr().err
+        assert str(target) in err and "Traceback" not in err
+    assert a_file.read_text() == "keep me"
+    for limit in ("0", "-3"):
+        assert main(["voice", "build", str(folder), "-q", "--limit", limit, "-o", str(tmp_path / "v")]) == 2
+        assert f"--limit {limit}" in capsys.readouterr().err
+    assert not (tmp_path / "v").exists()
