@@ -6,6 +6,12 @@ similarity over the alignment lines (the head sits elsewhere in the other photo)
 d_k = mean Euclidean distance over line k's points, D = Σ w_k d_k / Σ w_k, in pixels or divided
 by a unit (the inter-ocular distance). Default weights are the lines' point counts, so D is the
 mean distance over all compared points.
+
+Which lines the alignment is fitted on decides what the distance asks. Fitted on every line, it
+also fits the lines being judged and absorbs part of their error (it may slide the predicted
+lips onto the real ones). Fitted on EXPRESSION_STABLE_LINES (eyes, brows, nose: the features an
+expression or speech hardly moves), it asks where the judged lines land relative to the rest of
+the face. A head turn moves every feature, so there no line is stable and all lines are used.
 """
 from __future__ import annotations
 
@@ -26,6 +32,10 @@ def _pairs(pred: FaceFeatures, truth: FaceFeatures, lines) -> dict[str, tuple[np
 
 
 OUTLINES = ("Head", "Hair", "LeftEar", "RightEar")
+# The lines an expression or speech hardly moves: the reference for "where do the lips land".
+EXPRESSION_STABLE_LINES = ("LeftEyeTop", "LeftEyeBottom", "RightEyeTop", "RightEyeBottom",
+                           "LeftBrowTop", "LeftBrowBottom", "RightBrowTop", "RightBrowBottom",
+                           "Nose")
 
 
 def point_to_polyline(points: np.ndarray, line: np.ndarray) -> np.ndarray:
@@ -68,6 +78,8 @@ def feature_distances(pred: FaceFeatures, truth: FaceFeatures, lines=None, *,
         raise ShowFaceError("the two feature sets have no line in common to compare")
     if align:
         aligned_on = _pairs(pred, truth, align_lines or lines)
+        if not aligned_on:
+            raise ShowFaceError("the two feature sets have no alignment line in common")
         a = np.concatenate([p for p, _ in aligned_on.values()])
         b = np.concatenate([t for _, t in aligned_on.values()])
         sim = fit_similarity(a, b)

@@ -2,9 +2,16 @@
 
 Learn an FTF from model people (their neutral photo -> a state) and apply it to a target
 person's neutral features; compare with the target's real features in that state. Error =
-eq. 6.2 feature distance after a least-squares similarity alignment over all annotated lines, in
-the target's (neutral) inter-ocular units; smiles are compared on the lips, head turns on every
-annotated line. The untransformed error compares the target's neutral features themselves.
+eq. 6.2 feature distance after a least-squares similarity alignment, in the target's (neutral)
+inter-ocular units; smiles are compared on the lips, head turns on every annotated line. The
+untransformed error compares the target's neutral features themselves.
+
+The alignment (align="auto") is fitted on the lines the action does not move, so that it removes
+where the head sits in the other photo and nothing else: for an expression the eyes, brows and
+nose (EXPRESSION_STABLE_LINES; fitting on the lips too would let the alignment slide the
+predicted lips towards the real ones and hide part of their error), for a head turn, which moves
+every feature, all annotated lines. align="stable" or "all" forces one of the two for every
+state (the test reports both).
 mode "outline" (default) measures the Head outline as a curve (its points slide along the
 silhouette when the head turns) and every other line point by point; "points" measures all
 point by point; "curve" all as curves (see core.eval.measures).
@@ -24,7 +31,7 @@ from pathlib import Path
 import numpy as np
 
 from core.errors import ShowFaceError
-from core.eval.measures import feature_distance, geometric_validity
+from core.eval.measures import EXPRESSION_STABLE_LINES, feature_distance, geometric_validity
 from core.face import ftf as ftf_mod
 from core.face.align import interocular
 from core.face.features import FaceFeatures
@@ -32,6 +39,18 @@ from core.face.imm import ANNOTATED_LINES, LIP_LINES, load_subject, subjects as 
 
 STATES = {"smile": 2, "turn_right": 3, "turn_left": 4, "expression": 6}
 STATE_KEYS = {2: "expr:smile", 3: "head:yaw-30", 4: "head:yaw+30", 6: "expr:free"}
+ALIGNS = ("auto", "stable", "all")
+
+
+def alignment_lines(state: int, align: str = "auto") -> tuple[str, ...]:
+    """The lines the evaluation's similarity alignment is fitted on (see the module doc)."""
+    if align not in ALIGNS:
+        raise ShowFaceError(f"unknown alignment {align!r}; use {', '.join(ALIGNS)}")
+    if align == "auto":
+        align = "all" if STATE_KEYS.get(state, "").startswith("head:") else "stable"
+    if align == "all":
+        return ANNOTATED_LINES
+    return tuple(n for n in EXPRESSION_STABLE_LINES if n in ANNOTATED_LINES)
 
 
 def plain_difference(pairs: list[tuple[FaceFeatures, FaceFeatures]], base: FaceFeatures) -> FaceFeatures:
@@ -48,7 +67,8 @@ def transfer_experiment(imm_dir: str | Path, state: int | str, n_models: int = 1
                         method: str = "fix", combine: str = "trimmed",
                         rigid: str | None = "similarity", scaling: str = "proportions",
                         symmetric: bool | None = None, mirror_turns: bool = True,
-                        mode: str = "outline", draws: int = 3, seed: int = 0) -> dict:
+                        mode: str = "outline", align: str = "auto", draws: int = 3,
+                        seed: int = 0) -> dict:
     """Run the experiment; returns ratios, mean errors and per-target ratios."""
     state = STATES.get(state, state) if isinstance(state, str) else state
     if state not in STATE_KEYS:
@@ -57,6 +77,7 @@ def transfer_experiment(imm_dir: str | Path, state: int | str, n_models: int = 1
     if len(people) < 2:
         raise ShowFaceError("the transfer experiment needs at least two people", file=imm_dir)
     lines = lines or (LIP_LINES if state == 2 else ANNOTATED_LINES)
+    on = alignment_lines(state, align)
     neutral = {p: load_subject(imm_dir, p, 1) for p in people}
     moved = {p: load_subject(imm_dir, p, state) for p in people}
     # the other head turn of the same model people, mirrored, is a second sample of this one
@@ -73,7 +94,7 @@ def transfer_experiment(imm_dir: str | Path, state: int | str, n_models: int = 1
         else:
             model_sets = [rng.sample(others, n_models) for _ in range(draws)]
         unit = interocular(neutral[t])
-        e_u = feature_distance(neutral[t], moved[t], lines, align_lines=ANNOTATED_LINES, unit=unit,
+        e_u = feature_distance(neutral[t], moved[t], lines, align_lines=on, unit=unit,
                                   mode=mode)
         for ms in model_sets:
             pairs = [(neutral[m], moved[m]) for m in ms]
@@ -86,7 +107,7 @@ def transfer_experiment(imm_dir: str | Path, state: int | str, n_models: int = 1
                                   mirrored_pairs=[(neutral[m], opposite[m]) for m in ms]
                                   if opposite else None)
                 pred = ftf_mod.apply(f, neutral[t])
-            e_t = feature_distance(pred, moved[t], lines, align_lines=ANNOTATED_LINES, unit=unit,
+            e_t = feature_distance(pred, moved[t], lines, align_lines=on, unit=unit,
                                   mode=mode)
             trials.append((t, e_t, e_u, geometric_validity(pred, neutral[t]).ok))
     valid = float(np.mean([x[3] for x in trials]))
@@ -98,6 +119,7 @@ def transfer_experiment(imm_dir: str | Path, state: int | str, n_models: int = 1
         per_target[t] = float(np.mean(r))
     return {"state": state, "key": STATE_KEYS[state], "method": method, "n_models": n_models,
             "people": len(people), "trials": len(trials), "lines": list(lines), "mode": mode,
+            "align": align, "align_lines": list(on),
             "ratio_mean": float(np.mean(e_t / e_u)), "ratio_of_means": float(e_t.mean() / e_u.mean()),
             "error_transformed": float(e_t.mean()), "error_untransformed": float(e_u.mean()),
             "valid": valid, "per_target": per_target}
