@@ -6,6 +6,7 @@
 """
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import sys
@@ -53,11 +54,12 @@ def run_say(args) -> int:
     from core.speech.voices import load_voice  # noqa: PLC0415 - eSpeak loads on first use
     voice = load_voice(args.voice, rate=args.rate, pitch=args.pitch)
     utt = voice.synthesize(args.text)
-    write_wav(args.output, utt.audio, utt.sample_rate)
+    saves = [(Path(args.output), _wav_writer(utt.audio, utt.sample_rate))]
     if args.phonemes:
         doc = speech_json(utt, text=args.text, voice=voice.name, fps=args.fps)
-        _save(Path(args.phonemes), lambda tmp: tmp.write_text(json.dumps(doc, indent=1) + "\n",
-                                                              encoding="utf-8"))
+        saves.append((Path(args.phonemes), lambda tmp: tmp.write_text(
+            json.dumps(doc, indent=1) + "\n", encoding="utf-8")))
+    _save_all(saves)
     print(f"{args.output}: {utt.duration_ms / 1000:.2f} s, {len(utt.phonemes)} phonemes, "
           f"{len(utt.words)} words ({voice.name})")
     return 0
@@ -87,17 +89,21 @@ def _check_writable(path: Path) -> None:
         raise ShowFaceError(f"cannot write here: {existing} is a file, not a folder", file=path)
 
 
-def _save(path: Path, write) -> None:
+def _save_all(saves: list[tuple[Path, object]]) -> None:
+    """Write every (path, write(tmp)) to a temporary file; rename them only when all succeeded,
+    so a failed save leaves none of them (not a WAV without its phonemes)."""
+    current = saves[0][0]
     try:
-        with atomic_path(path) as tmp:
-            write(tmp)
-    except OSError as exc:
-        raise ShowFaceError(f"cannot write the file: {exc.strerror or exc}", file=path,
+        with contextlib.ExitStack() as stack:
+            for current, write in saves:
+                write(stack.enter_context(atomic_path(current)))
+    except OSError as exc:   # a rename failing on the way out names its target as filename2
+        where = Path(exc.filename2) if getattr(exc, "filename2", None) else current
+        raise ShowFaceError(f"cannot write the file: {exc.strerror or exc}", file=where,
                             hint="choose a folder you can write to") from exc
 
 
-def write_wav(path: str | Path, audio: np.ndarray, sample_rate: int) -> None:
-    """Mono float audio as a 16-bit PCM WAV, written atomically."""
+def _wav_writer(audio: np.ndarray, sample_rate: int):
     pcm = (np.clip(np.asarray(audio, np.float64), -1.0, 1.0) * 32767.0).round().astype("<i2")
 
     def write(tmp: Path) -> None:
@@ -106,7 +112,12 @@ def write_wav(path: str | Path, audio: np.ndarray, sample_rate: int) -> None:
             w.setsampwidth(2)
             w.setframerate(int(sample_rate))
             w.writeframes(pcm.tobytes())
-    _save(Path(path), write)
+    return write
+
+
+def write_wav(path: str | Path, audio: np.ndarray, sample_rate: int) -> None:
+    """Mono float audio as a 16-bit PCM WAV, written atomically."""
+    _save_all([(Path(path), _wav_writer(audio, sample_rate))])
 
 
 def speech_json(utt, *, text: str, voice: str, fps: float | None = None) -> dict:

@@ -81,3 +81,16 @@ def test_bad_input_exits_2_with_a_message(tmp_path, capsys, args, message):
     err = capsys.readouterr().err
     assert message in err and "Traceback" not in err
     assert not (tmp_path / "x.wav").exists()     # nothing written for bad input
+
+
+def test_a_failed_phonemes_save_leaves_no_wav(tmp_path, capsys, monkeypatch):
+    """Both files are written or neither: a JSON that cannot be saved must not leave the WAV."""
+    import core.cli.speech_commands as say
+
+    def broken_dump(*_a, **_k):
+        raise OSError(28, "No space left on device")
+    monkeypatch.setattr(say.json, "dumps", broken_dump)
+    wav, js = tmp_path / "x.wav", tmp_path / "x.json"
+    assert main(["say", "Hello there", "-o", str(wav), "--phonemes", str(js)]) == 2
+    assert "No space left" in capsys.readouterr().err
+    assert sorted(p.name for p in tmp_path.iterdir()) == []
