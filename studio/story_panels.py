@@ -69,7 +69,7 @@ class StoryPanels:
         menu = self.window.menuBar().addMenu("&Story")
         menu.addAction("&New story", self.new_story)
         menu.addAction("&Open story…", self.ask_open)
-        menu.addAction("&Save story", self.save_story, QKeySequence("Ctrl+Shift+S"))
+        menu.addAction("&Save story", self.save_story, QKeySequence("Ctrl+Alt+S"))
         menu.addAction("Save story &as…", self.ask_save_as)
         menu.addSeparator()
         menu.addAction("&Export…", self.show_export, QKeySequence("Ctrl+E"))
