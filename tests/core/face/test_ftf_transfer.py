@@ -83,5 +83,5 @@ def test_report_both_alignments(imm, capsys):
                              f" plain {plain['ratio_mean']:.3f} ({plain['ratio_of_means']:.3f})")
             rows.append(f"{state:10s} {'one' if n == 1 else 'twenty':6s} " + " | ".join(cells))
     with capsys.disabled():
-        print("\nFTF transfer, mean of ratios (ratio of means); aligned on stable lines | all lines")
+        print("\nFTF transfer: mean of ratios (ratio of means), stable-line | all-line alignment")
         print("\n".join(rows))
