@@ -24,8 +24,8 @@ from scipy.sparse.linalg import splu
 
 from core.errors import ShowFaceError
 from core.face.features import LINE_NAMES, POINT_NAMES, FaceFeatures
-from core.face.regions import (HEAD_RAYS, PATCH_FEATURES, PATCH_NAMES, closest_on_line, face_frame,
-                               island_weights, islands, patch_labels, ray_hit)
+from core.face.regions import (HEAD_RAYS, PATCH_FEATURES, PATCH_NAMES, TargetGuard, closest_on_line,
+                               face_frame, island_weights, islands, patch_labels, ray_hit)
 
 FIXED_POINT_STEPS = 6
 NEWTON_STEPS = 3
@@ -245,6 +245,7 @@ class FixWarper:
         h, w = image.shape[:2]
         self.size = (w, h)
         self.base_points = features.all_points()
+        self.guard = TargetGuard(features, feature_layout(features))
         self.W, self.K, (gh, gw) = build_weights(features, self.size, self.grid_step)
         # the exactness correction fills W in: for a small grid a dense product is the faster
         self._W = _product_form(self.W)
@@ -300,7 +301,7 @@ class FixWarper:
 
     def coarse_backward(self, target: FaceFeatures) -> np.ndarray:
         """Destination-side coarse backward displacement B: x + B(x) is the source point."""
-        d = displacements(self.features, target)
+        d = self.guard(displacements(self.features, target))
         F = self.forward_field(target, d)
         B = -F
         for _ in range(FIXED_POINT_STEPS):  # cv2.remap: fast, to a quarter pixel
