@@ -80,7 +80,9 @@ def _fap(args) -> int:
     seq = timeline_to_faps(timeline, fps=args.fps, visemes=visemes, name=Path(args.story).stem)
     fap_file.write(seq, args.output)
     note = f" (stops where it waits for event {timeline.pending['event']!r})" if timeline.pending else ""
-    print(f"{args.output}: {len(seq.frames)} frames at {seq.fps:g} fps{note}")
+    # into /dev/stdout or a pipe, the summary must not mix with the data
+    print(f"{args.output}: {len(seq.frames)} frames at {seq.fps:g} fps{note}",
+          file=sys.stdout if Path(args.output).is_file() else sys.stderr)
     return 0
 
 

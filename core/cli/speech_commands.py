@@ -10,6 +10,7 @@ import contextlib
 import json
 import os
 import sys
+import tempfile
 import wave
 from pathlib import Path
 
@@ -60,8 +61,10 @@ def run_say(args) -> int:
         saves.append((Path(args.phonemes), lambda tmp: tmp.write_text(
             json.dumps(doc, indent=1) + "\n", encoding="utf-8")))
     _save_all(saves)
+    # into /dev/stdout or a pipe, the summary must not mix with the sound
     print(f"{args.output}: {utt.duration_ms / 1000:.2f} s, {len(utt.phonemes)} phonemes, "
-          f"{len(utt.words)} words ({voice.name})")
+          f"{len(utt.words)} words ({voice.name})",
+          file=sys.stdout if Path(args.output).is_file() else sys.stderr)
     return 0
 
 
@@ -95,8 +98,18 @@ def _save_all(saves: list[tuple[Path, object]]) -> None:
     current = saves[0][0]
     try:
         with contextlib.ExitStack() as stack:
+            streams = []
             for current, write in saves:
-                write(stack.enter_context(atomic_path(current)))
+                if current.exists() and not current.is_file():
+                    # /dev/stdout, a pipe: write into it, never rename over it (root could)
+                    tmp = Path(stack.enter_context(tempfile.TemporaryDirectory())) / current.name
+                    write(tmp)
+                    streams.append((current, tmp))
+                else:
+                    write(stack.enter_context(atomic_path(current)))
+            for current, tmp in streams:
+                with open(current, "wb") as out:
+                    out.write(tmp.read_bytes())
     except OSError as exc:   # a rename failing on the way out names its target as filename2
         where = Path(exc.filename2) if getattr(exc, "filename2", None) else current
         raise ShowFaceError(f"cannot write the file: {exc.strerror or exc}", file=where,

@@ -68,7 +68,11 @@ def write(seq: FapSequence, path: str | Path) -> None:
                             hint="give a file name such as story.fap")
     text = dumps(seq)
     try:
-        write_text_atomic(path, text)
+        if path.exists() and not path.is_file():   # /dev/stdout, a pipe: write into it, never
+            with open(path, "w", encoding="utf-8") as out:   # replace it (as root, rename would)
+                out.write(text)
+        else:
+            write_text_atomic(path, text)
     except OSError as exc:
         raise ShowFaceError(f"cannot write the file: {exc.strerror or exc}", file=str(path),
                             hint="choose a folder you can write to") from None

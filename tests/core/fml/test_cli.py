@@ -100,3 +100,35 @@ def test_without_speech_the_estimates_are_used(monkeypatch):
     monkeypatch.setitem(sys.modules, "core.speech.provider", None)   # import now fails
     assert talk_timing.speech_providers() == (None, None)
     assert main(["timeline", DEMO, "--json"]) == 0
+
+
+def _read_fifo_while(fifo, run):
+    """Open the FIFO's reading end (non-blocking), run the command, return (its result, bytes)."""
+    import os
+    import stat
+    reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    try:
+        result = run()
+        chunks = []
+        while True:
+            try:
+                chunk = os.read(reader, 65536)
+            except BlockingIOError:
+                break
+            if not chunk:
+                break
+            chunks.append(chunk)
+    finally:
+        os.close(reader)
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode), "the pipe was replaced by a file"
+    return result, b"".join(chunks)
+
+
+def test_fap_into_a_pipe_writes_into_it_and_keeps_it(tmp_path, capsys):
+    import os
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    code, data = _read_fifo_while(fifo, lambda: main(["fap", DEMO, "-o", str(fifo), "--fps", "10"]))
+    assert code == 0 and data.startswith(b"# MPEG-4") and b"\n2.1 demo 10 " in data
+    out = capsys.readouterr()
+    assert out.out == "" and "frames at 10 fps" in out.err   # the summary is not in the data

@@ -94,3 +94,29 @@ def test_a_failed_phonemes_save_leaves_no_wav(tmp_path, capsys, monkeypatch):
     assert main(["say", "Hello there", "-o", str(wav), "--phonemes", str(js)]) == 2
     assert "No space left" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == []
+
+
+def test_say_into_a_pipe_writes_into_it_and_keeps_it(tmp_path, capsys):
+    """`-o /dev/stdout` or a FIFO: the WAV goes into it; an atomic rename would replace it."""
+    import os
+    import stat
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    reader = os.open(fifo, os.O_RDONLY | os.O_NONBLOCK)
+    try:
+        assert main(["say", "Hello", "-o", str(fifo)]) == 0
+        data = b""
+        while True:
+            try:
+                chunk = os.read(reader, 1 << 20)
+            except BlockingIOError:
+                break
+            if not chunk:
+                break
+            data += chunk
+    finally:
+        os.close(reader)
+    assert stat.S_ISFIFO(os.stat(fifo).st_mode)
+    assert data[:4] == b"RIFF" and data[8:12] == b"WAVE" and len(data) > 10000
+    out = capsys.readouterr()
+    assert out.out == "" and "phonemes" in out.err   # the summary does not go into the sound
