@@ -12,6 +12,21 @@ import time
 from core.errors import ShowFaceError
 
 
+def parse_fps(text: str):
+    """--fps as an exact Fraction (core.speech.blocks.frame_rate: 29.97 -> 30000/1001)."""
+    from fractions import Fraction
+
+    from core.speech.blocks import frame_rate
+    try:
+        value = Fraction(text.strip())
+    except (ValueError, ZeroDivisionError):
+        raise ShowFaceError(f"--fps {text!r}: not a frame rate",
+                            hint="e.g. --fps 25, --fps 29.97 or --fps 30000/1001") from None
+    if not 1 <= value <= 120:
+        raise ShowFaceError(f"--fps {text}: must be between 1 and 120")
+    return frame_rate(value)
+
+
 def parse_event(text: str) -> tuple[str, str]:
     name, eq, value = text.partition("=")
     if not eq or not name.strip():
@@ -50,15 +65,14 @@ def _render(args) -> int:
     from core.character import load_character
     from core.render.export import render_to_file
 
-    if args.fps is not None and not 1 <= args.fps <= 120:
-        raise ShowFaceError(f"--fps {args.fps}: must be between 1 and 120")
+    fps = parse_fps(args.fps) if args.fps is not None else None
     if not 16 <= args.size <= 4096:
         raise ShowFaceError(f"--size {args.size}: must be between 16 and 4096 pixels")
     events = dict(parse_event(e) for e in args.event or [])
     character = load_character(args.character)
     bar = ProgressBar(f"render {args.output}")
     try:
-        result = render_to_file(args.story, character, args.output, fps=args.fps, size=args.size,
+        result = render_to_file(args.story, character, args.output, fps=fps, size=args.size,
                                 generator=args.generator, events=events,
                                 features_out=args.features_out, progress=bar)
     finally:
@@ -68,7 +82,8 @@ def _render(args) -> int:
         note = (f"; the story waits for event {result.pending['event']!r} at "
                 f"{result.pending['at_ms'] / 1000:.2f}s (set it with --event)")
     print(f"{result.path}: {result.frames} frames, {result.width}x{result.height}, "
-          f"{result.fps} fps, {result.frames / result.fps:.2f}s{note}", file=sys.stderr)
+          f"{float(result.rate):.6g} fps, {float(result.frames / result.rate):.2f}s{note}",
+          file=sys.stderr)
     return 0
 
 
@@ -79,7 +94,9 @@ def register(sub) -> None:
                    help="a character folder or the name of a bundled one (demo)")
     p.add_argument("-o", "--output", required=True,
                    help="out.mp4, out.wav, out.fap, or a folder for a PNG sequence")
-    p.add_argument("--fps", type=int, default=None, help="frame rate (default: the story's, else 25)")
+    p.add_argument("--fps", default=None,
+                   help="frame rate, 1 to 120: 25, 30, or NTSC's 23.976, 29.97, 59.94 (exactly "
+                        "24000/1001 …; also given as 30000/1001); default the story's, else 25")
     p.add_argument("--size", type=int, default=512, help="the longer side of the frames in pixels")
     from core.render.generators import available
     p.add_argument("--generator", default="fix",

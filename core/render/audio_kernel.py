@@ -20,13 +20,14 @@ def block_bounds(index: int, fps, sample_rate: int) -> tuple[int, int]:
 
 
 class TrackAudioKernel:
-    def __init__(self, audio: np.ndarray, sample_rate: int, fps: int):
+    def __init__(self, audio: np.ndarray, sample_rate: int, fps):
         self.audio = audio
         self.sample_rate = int(sample_rate)
-        self.fps = int(fps)
+        self.rate = frame_rate(fps)   # exact (30000/1001 at 29.97): blocks of 735 or 736 samples
+        self.fps = self.rate.numerator if self.rate.denominator == 1 else float(self.rate)
 
     def block(self, index: int) -> np.ndarray:
-        a, b = block_bounds(index, self.fps, self.sample_rate)
+        a, b = block_bounds(index, self.rate, self.sample_rate)
         out = np.zeros(b - a, np.float32)
         if a < len(self.audio):
             piece = self.audio[a:min(b, len(self.audio))]

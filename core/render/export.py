@@ -5,7 +5,8 @@ failed export aborts every sink, which leaves nothing under the target names.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from fractions import Fraction
 from pathlib import Path
 
 from core.errors import ShowFaceError
@@ -43,19 +44,20 @@ class Cancelled(ShowFaceError):
 class ExportResult:
     path: Path
     frames: int
-    fps: int
+    fps: int | float            # plain: 25, or 29.97002997 at NTSC 29.97 (see `rate`)
     duration_ms: float
     width: int
     height: int
     sample_rate: int
     pending: dict | None
+    rate: Fraction = field(default=Fraction(25))   # the exact frame rate (30000/1001 at 29.97)
 
 
 def run_sinks(program, generator, sinks, *, progress=None, cancelled=None, workers=None) -> int:
     """Stream the program through the sinks; returns the number of frames written."""
     n = program.frame_count
     for s in sinks:
-        s.open(generator.width, generator.height, program.splitter.fps, program.audio.sample_rate)
+        s.open(generator.width, generator.height, program.splitter.rate, program.audio.sample_rate)
     done = 0
     try:
         yuv = any(getattr(s, "wants_yuv", False) for s in sinks)
@@ -77,10 +79,11 @@ def run_sinks(program, generator, sinks, *, progress=None, cancelled=None, worke
     return done
 
 
-def render_to_file(source, character, out: str | Path, *, fps: int | None = None, size: int = 512,
+def render_to_file(source, character, out: str | Path, *, fps=None, size: int = 512,
                    generator: str = "fix", events=None, features_out: str | Path | None = None,
                    progress=None, cancelled=None, workers: int | None = None) -> ExportResult:
-    """source: a path, FML text, a stream or a Document; character: a Character."""
+    """source: a path, FML text, a stream or a Document; character: a Character; fps: a number
+    or Fraction (29.97 is 30000/1001), default the story's."""
     doc = reader_for(source).read()
     sink = sink_for_path(out)
     if getattr(sink, "needs_images", True) or features_out is not None:
@@ -94,4 +97,4 @@ def render_to_file(source, character, out: str | Path, *, fps: int | None = None
     run_sinks(program, gen, sinks, progress=progress, cancelled=cancelled, workers=workers)
     sp = program.splitter
     return ExportResult(Path(out), program.frame_count, sp.fps, sp.duration_ms, gen.width,
-                        gen.height, program.audio.sample_rate, sp.pending)
+                        gen.height, program.audio.sample_rate, sp.pending, sp.rate)

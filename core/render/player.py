@@ -22,12 +22,14 @@ import threading
 import time
 from collections import deque
 from concurrent.futures import ThreadPoolExecutor
+from fractions import Fraction
 from typing import Callable
 
 import numpy as np
 
 from core.errors import ShowFaceError
 from core.fml.state import FaceState
+from core.render.clock import frame_at_ms, frame_time_ms, frames_in_ms
 from core.render.generators import make_generator
 from core.render.mixer import default_workers
 from core.render.protocols import MixedFrame
@@ -41,7 +43,7 @@ STOPPED, PLAYING, PAUSED = "stopped", "playing", "paused"
 
 class Player:
     def __init__(self, character, *, size: int = 512, generator: str = "fix",
-                 fps: int | None = None, workers: int | None = None, ahead: int = 8,
+                 fps=None, workers: int | None = None, ahead: int = 8,
                  sound: bool = True):
         self.character = character
         self.generator = make_generator(generator, character, size)
@@ -183,7 +185,8 @@ class Player:
             self._halt()
             self.state = PAUSED
             if self.shown:  # resume with the frame after the one on screen
-                self._start_ms = self._position_ms + 1000.0 / self.program.splitter.fps
+                sp = self.program.splitter
+                self._start_ms = sp.time_of(frame_at_ms(self._position_ms, sp.rate) + 1)
 
     def stop(self) -> None:
         self._halt()
@@ -230,10 +233,10 @@ class Player:
 
     def _run(self) -> bool:
         prog = self.program
-        fps = prog.splitter.fps
-        frame_ms = 1000.0 / fps
-        start = int(math.ceil(self._start_ms * fps / 1000.0 - 1e-9))
-        clock = _AudioClock(self, start, fps) if self._sd is not None else _WallClock(start * frame_ms)
+        rate = prog.splitter.rate
+        start = int(math.ceil(frames_in_ms(self._start_ms, rate) - 1e-9))
+        clock = (_AudioClock(self, start, rate) if self._sd is not None
+                 else _WallClock(frame_time_ms(start, rate)))
         window: deque = deque()
         generation = self._generation
         i = start
@@ -256,7 +259,8 @@ class Player:
                         window.append((nxt, pool.submit(self._make, prog, nxt)))
                         nxt += 1
                     now = clock.now_ms()
-                    late = int(math.floor(now / frame_ms)) if now > (i + 1) * frame_ms else i
+                    late = (int(math.floor(frames_in_ms(now, rate)))
+                            if now > frame_time_ms(i + 1, rate) else i)
                     while window and window[0][0] < late:   # its time has passed: drop the frame
                         idx, fut = window.popleft()
                         fut.cancel()
@@ -266,7 +270,7 @@ class Player:
                     if not window:
                         continue
                     idx, fut = window[0]
-                    t = idx * frame_ms
+                    t = frame_time_ms(idx, rate)
                     if not self._sleep_until(clock, t):
                         break
                     frame = fut.result()
@@ -325,11 +329,11 @@ class _AudioClock:
     """The sound card's clock: the story time of the samples played so far. The stream pulls
     the current program's track, so an event or an edit is heard at once."""
 
-    def __init__(self, player: Player, start_frame: int, fps: int):
+    def __init__(self, player: Player, start_frame: int, rate: Fraction):
         self.player = player
         prog = player.program
         self.sr = prog.audio.sample_rate
-        self.cursor = int(round(start_frame * self.sr / fps))
+        self.cursor = int(round(Fraction(start_frame * self.sr * rate.denominator, rate.numerator)))
         self.origin_ms = 1000.0 * self.cursor / self.sr
         self.stream = None
 

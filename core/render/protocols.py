@@ -8,6 +8,7 @@ protocols). Each has one job; the data between them are plain objects.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from fractions import Fraction
 from typing import Callable, Iterator, Protocol, runtime_checkable
 
 import numpy as np
@@ -32,7 +33,8 @@ class Splitter(Protocol):
     """The resolved timeline split into per-frame face states (visemes filled from the speech
     track) and the sound to speak, placed in time."""
 
-    fps: int
+    rate: Fraction           # exact frame rate (core.speech.blocks.frame_rate; 30000/1001)
+    fps: int | float         # the same as a plain number (int when whole)
     frame_count: int
 
     def time_of(self, index: int) -> float: ...
@@ -84,7 +86,7 @@ class Sink(Protocol):
     """Where the stream goes. `open` before the first frame, `close` after the last (commits
     the file), `abort` on cancel or failure (leaves nothing under the target name)."""
 
-    def open(self, width: int, height: int, fps: int, sample_rate: int) -> None: ...
+    def open(self, width: int, height: int, fps: Fraction, sample_rate: int) -> None: ...
 
     def write(self, frame: MixedFrame) -> None: ...
 

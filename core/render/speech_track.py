@@ -6,12 +6,16 @@ phoneme times scaled with it, so the mouth follows the sound that is actually pl
 """
 from __future__ import annotations
 
+import math
 import threading
 from dataclasses import dataclass
+from fractions import Fraction
 
 import numpy as np
 
 from core.render import parts
+from core.render.clock import frame_at_ms, frames_in_ms, plain_fps
+from core.speech.blocks import frame_rate
 from core.speech.lipsync import viseme_track
 from core.speech.types import Phoneme, Utterance
 
@@ -51,9 +55,10 @@ def _talk_moves(timeline):
 
 
 class SpeechTrack:
-    def __init__(self, timeline, utterances: UtteranceCache, fps: int = 25,
+    def __init__(self, timeline, utterances: UtteranceCache, fps=25,
                  sample_rate: int | None = None, length_ms: float | None = None):
-        self.fps = int(fps)
+        self.rate: Fraction = frame_rate(fps)   # exact: 30000/1001 at 29.97
+        self.fps = plain_fps(self.rate)
         self.talks: list[PlacedTalk] = []
         placed = []
         for move in _talk_moves(timeline):
@@ -92,15 +97,16 @@ class SpeechTrack:
         on the story's frame grid; overlapping talks add up."""
         if not self.talks:
             return []
-        n = int(np.ceil(len(self.audio) * self.fps / self.sample_rate)) + 1
+        num, den = self.rate.numerator, self.rate.denominator
+        n = math.ceil(Fraction(len(self.audio) * num, self.sample_rate * den)) + 1
         table: list[dict[str, float]] = [{} for _ in range(n)]
         for talk in self.talks:
             # the talk's phonemes on the story's clock, silence before it
             phs = [Phoneme("_", 0.0, talk.start_ms)] if talk.start_ms > 0 else []
             phs += [Phoneme(sym, a, b) for sym, a, b in talk.phonemes]
-            track = viseme_track(phs, talk.end_ms, self.fps, n_frames=min(
-                n, int(np.ceil(talk.end_ms * self.fps / 1000.0))))
-            first = int(talk.start_ms * self.fps / 1000.0)
+            track = viseme_track(phs, talk.end_ms, self.rate, n_frames=min(
+                n, int(np.ceil(frames_in_ms(talk.end_ms, self.rate)))))
+            first = int(frames_in_ms(talk.start_ms, self.rate))
             for k in range(first, track.n_frames):
                 for name, w in track.frame(k).items():
                     if name != "NULL":
@@ -109,10 +115,10 @@ class SpeechTrack:
 
     def visemes_at(self, t_ms: float) -> dict[str, float]:
         """Viseme weights of the frame that shows time t; {} outside every talk."""
-        k = int(np.floor(t_ms * self.fps / 1000.0 + 1e-9))
+        k = frame_at_ms(t_ms, self.rate)
         return dict(self._frames[k]) if 0 <= k < len(self._frames) else {}
 
-    def mouth_energy(self, fps: int, count: int) -> np.ndarray:
+    def mouth_energy(self, fps, count: int) -> np.ndarray:
         """RMS of each frame's audio block (for lip-sync checks)."""
         from core.render.audio_kernel import block_bounds
         return np.array([np.sqrt(np.mean(self.audio[a:b] ** 2)) if b > a else 0.0

@@ -11,27 +11,32 @@ import dataclasses
 from core.fml.state import FaceState
 from core.render import parts
 from core.render.audio_kernel import TrackAudioKernel
+from core.render.clock import frame_time_ms, plain_fps
 from core.render.idle import idle_motion
 from core.render.speech_track import SpeechTrack, UtteranceCache
-from core.speech.blocks import frame_count_ms
+from core.speech.blocks import frame_count_ms, frame_rate
 
 
-def frame_count(duration_ms: float, fps: int) -> int:
+def frame_count(duration_ms: float, fps) -> int:
     """Frames that start before the story ends (core.speech.blocks' count); at least one."""
     return max(1, frame_count_ms(duration_ms, fps))
 
 
 class StorySplitter:
-    def __init__(self, timeline, track: SpeechTrack, fps: int):
+    """`rate` is the exact frame rate (a Fraction: 30000/1001 at 29.97); `fps` the same as a
+    plain number (int when whole)."""
+
+    def __init__(self, timeline, track: SpeechTrack, fps):
         self.timeline = timeline
         self.track = track
-        self.fps = int(fps)
+        self.rate = frame_rate(fps)
+        self.fps = plain_fps(self.rate)
         self.duration_ms = float(timeline.duration_ms)
-        self.frame_count = frame_count(self.duration_ms, self.fps)
+        self.frame_count = frame_count(self.duration_ms, self.rate)
         self.pending = getattr(timeline, "pending", None)
 
     def time_of(self, index: int) -> float:
-        return index * 1000.0 / self.fps
+        return frame_time_ms(index, self.rate)
 
     def state(self, t_ms: float) -> FaceState:
         st = self.timeline.state(t_ms)
@@ -61,11 +66,14 @@ class Program:
         return self.splitter.frame_count
 
 
-def build_program(doc, utterances: UtteranceCache, *, fps: int | None = None, events=None,
+def build_program(doc, utterances: UtteranceCache, *, fps=None, events=None,
                   length_ms: float | None = None) -> Program:
-    """Resolve the document with the voice's talk timing and the events, and speak it."""
-    timeline = parts.resolve_timeline(doc, events=events, timing=utterances, fps=fps)
-    fps = int(round(fps or getattr(timeline, "fps", None) or 25))
-    track = SpeechTrack(timeline, utterances, fps, length_ms=length_ms)
-    splitter = StorySplitter(timeline, track, fps)
-    return Program(timeline, splitter, track, TrackAudioKernel(track.audio, track.sample_rate, fps))
+    """Resolve the document with the voice's talk timing and the events, and speak it.
+    fps: a number or Fraction (29.97 is NTSC's 30000/1001); default the story's, else 25."""
+    rate = frame_rate(fps) if fps is not None else None
+    timeline = parts.resolve_timeline(doc, events=events, timing=utterances, fps=rate)
+    rate = rate or frame_rate(getattr(timeline, "fps", None) or 25)
+    track = SpeechTrack(timeline, utterances, rate, length_ms=length_ms)
+    splitter = StorySplitter(timeline, track, rate)
+    return Program(timeline, splitter, track,
+                   TrackAudioKernel(track.audio, track.sample_rate, rate))

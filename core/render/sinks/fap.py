@@ -18,8 +18,8 @@ class FapSink:
         self.states: list = []
         self.fps = 25
 
-    def open(self, width: int, height: int, fps: int, sample_rate: int) -> None:
-        self.fps = fps
+    def open(self, width: int, height: int, fps, sample_rate: int) -> None:
+        self.fps = float(fps)  # the header's rate: 29.97002997 at NTSC 29.97 (written 29.97)
         self.states = []
 
     def write(self, frame: MixedFrame) -> None:

@@ -14,7 +14,7 @@ class FeaturesJsonlSink(AtomicFileSink):
         self.generator = generator
         self._fh = None
 
-    def open(self, width: int, height: int, fps: int, sample_rate: int) -> None:
+    def open(self, width: int, height: int, fps, sample_rate: int) -> None:
         self._fh = open(self._begin(), "w", encoding="utf-8")
 
     def write(self, frame) -> None:

@@ -10,7 +10,7 @@ class LiveSink:
     def __init__(self, callback: Callable[[MixedFrame], None]):
         self.callback = callback
 
-    def open(self, width: int, height: int, fps: int, sample_rate: int) -> None:
+    def open(self, width: int, height: int, fps, sample_rate: int) -> None:
         pass
 
     def write(self, frame: MixedFrame) -> None:

@@ -12,6 +12,7 @@ import numpy as np
 
 from core.render.protocols import MixedFrame
 from core.render.sinks.filesink import AtomicFileSink
+from core.speech.blocks import frame_rate
 
 
 class Mp4Sink(AtomicFileSink):
@@ -22,13 +23,14 @@ class Mp4Sink(AtomicFileSink):
         self.preset, self.crf, self.audio_bitrate = preset, crf, audio_bitrate
         self.container = None
 
-    def open(self, width: int, height: int, fps: int, sample_rate: int) -> None:
+    def open(self, width: int, height: int, fps, sample_rate: int) -> None:
         import av  # noqa: PLC0415 - FFmpeg loads only when a video is written
+        rate = frame_rate(fps)  # exact: 30000/1001 at 29.97, so frame i is at i·1001/30000 s
         tmp = self._begin()
         self.container = av.open(str(tmp), mode="w", format="mp4")
-        v = self.container.add_stream("libx264", rate=int(fps))
+        v = self.container.add_stream("libx264", rate=rate)
         v.width, v.height, v.pix_fmt = width, height, "yuv420p"
-        v.time_base = Fraction(1, int(fps))
+        v.time_base = 1 / rate
         v.options = {"preset": self.preset, "crf": str(self.crf)}
         v.thread_type = "AUTO"
         a = self.container.add_stream("aac", rate=int(sample_rate))

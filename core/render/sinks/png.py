@@ -18,7 +18,7 @@ class PngSequenceSink:
         self.path = Path(path)
         self.tmp: Path | None = None
 
-    def open(self, width: int, height: int, fps: int, sample_rate: int) -> None:
+    def open(self, width: int, height: int, fps, sample_rate: int) -> None:
         if self.path.exists() and not self.path.is_dir():
             raise ShowFaceError("a PNG sequence goes into a folder, but this is a file", file=self.path)
         self.path.parent.mkdir(parents=True, exist_ok=True)

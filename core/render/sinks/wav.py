@@ -16,7 +16,7 @@ class WavSink:
         self.blocks: list[np.ndarray] = []
         self.sample_rate = 22050
 
-    def open(self, width: int, height: int, fps: int, sample_rate: int) -> None:
+    def open(self, width: int, height: int, fps, sample_rate: int) -> None:
         self.sample_rate = sample_rate
         self.blocks = []
 
