@@ -369,7 +369,8 @@ class TargetGuard:
     target that already satisfies this is left exactly as it is: features land where sent."""
 
     def __init__(self, features: FaceFeatures, layout: dict[str, slice], radius: float = 0.8,
-                 lipschitz: float = 0.75, slack: float = 0.5, rounds: int = 4):
+                 lipschitz: float = 0.75, slack: float = 0.5, rounds: int = 10,
+                 spread: int = 6):
         pts = features.all_points()
         rank = np.zeros(len(pts), int)
         for name, sl in layout.items():
@@ -395,7 +396,8 @@ class TargetGuard:
             np.add.at(S, (idx, idx), 0.5)
             np.add.at(S, (idx, prev), 0.25)
             np.add.at(S, (idx, nxt), 0.25)
-        self._smooth = S
+        # spread over a few points so the outline gives way as a whole, not with a notch
+        self._smooth = np.linalg.matrix_power(S, spread)
 
     def __call__(self, d: np.ndarray) -> np.ndarray:
         """Displacements d (N, 2) of the base points, made consistent."""
