@@ -267,6 +267,8 @@ def _phonemes(events, duration_ms: float) -> list[Phoneme]:
     for kind, pos, _tp, _ln, label in events:
         if kind != _EVENT_PHONEME or not label:
             continue
+        if label.startswith("(") and label.endswith(")"):   # "(en)": a switch of language, no sound
+            continue
         stressed = any(c in label for c in "'")
         symbol = label.replace("'", "").replace(",", "")
         if symbol:

@@ -156,3 +156,14 @@ def test_sound_stops_and_starts_at_the_pause_boundaries():
     assert len(offsets) >= 8
     assert np.max(np.abs(offsets)) < 6.0, offsets        # speech ends where the pause begins
     assert np.median(np.abs(onsets)) < 6.0, onsets       # and mostly starts where it ends
+
+
+def test_language_switches_are_not_phonemes():
+    """eSpeak marks a switch of language inside a sentence with a pseudo-phoneme "(en)"; it has
+    no sound of its own and must not become a phoneme with a mouth shape."""
+    u = EspeakVoice("fr").synthesize("Bonjour 你好")
+    symbols = [p.symbol for p in u.phonemes]
+    assert "tS" in symbols                       # "chinese letter", read in English
+    assert not [s for s in symbols if s.startswith("(")], symbols
+    assert all(a.end_ms == b.start_ms for a, b in zip(u.phonemes, u.phonemes[1:]))
+    assert u.phonemes[-1].end_ms == u.duration_ms
