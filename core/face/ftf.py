@@ -302,6 +302,8 @@ def calibrate(head: FTF, terms: list[tuple[FTF, float]]) -> FTF:
 
 
 # --- files: one JSON file per FTF, a folder of them is a library -----------------------------
+# The one implementation of the FTF file: core.character.ftf_library (a character's library, with
+# its optional "derived" note) and core.project.ftf_store (a project's) call these.
 FORMAT = "showface.ftf/1"
 
 
@@ -350,11 +352,18 @@ def from_dict(data: dict, source: str | Path | None = None) -> FTF:
     return ftf
 
 
+def write_dict(data: dict, path: str | Path) -> None:
+    """Save `to_dict`'s dict (with any fields a caller added after it) as the file's bytes:
+    compact JSON and a newline, atomically."""
+    write_text_atomic(path, json.dumps(data, separators=(",", ":")) + "\n")
+
+
 def save(ftf: FTF, path: str | Path) -> None:
-    write_text_atomic(path, json.dumps(to_dict(ftf), separators=(",", ":")) + "\n")
+    write_dict(to_dict(ftf), path)
 
 
-def load(path: str | Path) -> FTF:
+def read_json(path: str | Path):
+    """The parsed JSON of an FTF file (any value: callers may skip files that are not FTFs)."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
@@ -363,11 +372,14 @@ def load(path: str | Path) -> FTF:
     except OSError as exc:
         raise ShowFaceError(f"cannot read FTF file: {exc.strerror}", file=path) from None
     try:
-        data = json.loads(text)
+        return json.loads(text)
     except json.JSONDecodeError as exc:
         raise ShowFaceError(f"not valid JSON: {exc.msg}", file=path, line=exc.lineno,
                             col=exc.colno) from None
-    return from_dict(data, path)
+
+
+def load(path: str | Path) -> FTF:
+    return from_dict(read_json(path), Path(path))
 
 
 def file_name(key: str) -> str:

@@ -1,5 +1,6 @@
-"""The project's FTF library folder: one JSON file per learned FTF (core.character's format,
-so a project's `ftf/` folder is also a character's FTF library).
+"""The project's FTF library folder: one JSON file per learned FTF in core.face.ftf's format
+(the one a character's library has too, so a project's `ftf/` folder is also a character's FTF
+library, and a copied demo library loads and saves back byte for byte).
 
 An FTF's name in the project is its state when learned from neutral ("expr:smile"), else
 "SRC->DST"; the name comes from the file's content, not its file name.
@@ -9,28 +10,28 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from core.atomic import write_text_atomic
-from core.character import ftf_library
 from core.errors import ShowFaceError
+from core.face import ftf as ftf_file
 
 
 def name_of(ftf) -> str:
-    return ftf.state if ftf.from_state == "neutral" else f"{ftf.from_state}->{ftf.state}"
+    return ftf_file.key_of(ftf)   # the state, or "SRC->DST" when it does not start neutral
 
 
 def file_name(name: str) -> str:
+    # a transition keeps the projects' own "__to__" name (core.face.ftf writes "__")
     if "->" in name:
         src, dst = name.split("->", 1)
-        return ftf_library.file_name(src)[:-5] + "__to__" + ftf_library.file_name(dst)
-    return ftf_library.file_name(name)
+        return ftf_file.file_name(src)[:-5] + "__to__" + ftf_file.file_name(dst)
+    return ftf_file.file_name(name)
 
 
 def to_dict(ftf) -> dict:
-    return ftf_library.ftf_to_dict(ftf)
+    return ftf_file.to_dict(ftf)
 
 
 def from_dict(data: dict, source: str | Path | None = None):
-    return ftf_library.ftf_from_dict(data, Path(source) if source else None)
+    return ftf_file.from_dict(data, Path(source) if source else None)
 
 
 def load_library(folder: Path) -> tuple[dict[str, object], list[str]]:
@@ -41,16 +42,25 @@ def load_library(folder: Path) -> tuple[dict[str, object], list[str]]:
         return ftfs, problems
     for path in sorted(folder.glob("*.json")):
         try:
-            data = json.loads(path.read_text(encoding="utf-8"))
-            if isinstance(data, dict) and data.get("format") != ftf_library.FORMAT and "state" not in data:
+            data = ftf_file.read_json(path)
+            if isinstance(data, dict) and data.get("format") != ftf_file.FORMAT and "state" not in data:
                 continue  # a note or another tool's file beside the FTFs
             ftf = from_dict(data, path)
             ftfs[name_of(ftf)] = ftf
-        except json.JSONDecodeError as exc:
-            problems.append(str(ShowFaceError(f"not valid JSON: {exc.msg}", file=path, line=exc.lineno)))
         except ShowFaceError as exc:
             problems.append(str(exc))
     return ftfs, problems
+
+
+def _unchanged(path: Path, data: dict) -> bool:
+    """The file already holds this FTF (a character's "derived" note beside it is kept)."""
+    try:
+        old = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return False
+    if isinstance(old, dict):
+        old.pop("derived", None)
+    return old == json.loads(json.dumps(data))   # compared as JSON (tuples are lists there)
 
 
 def save_library(ftfs: dict[str, object], folder: Path, removed=None) -> None:
@@ -59,7 +69,9 @@ def save_library(ftfs: dict[str, object], folder: Path, removed=None) -> None:
         return
     folder.mkdir(parents=True, exist_ok=True)
     for name, ftf in ftfs.items():
-        write_text_atomic(folder / file_name(name), json.dumps(to_dict(ftf), separators=(",", ":")))
+        path, data = folder / file_name(name), to_dict(ftf)
+        if not _unchanged(path, data):
+            ftf_file.write_dict(data, path)
     for name in removed or ():
         if name not in ftfs:
             (folder / file_name(name)).unlink(missing_ok=True)
