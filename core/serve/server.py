@@ -19,6 +19,7 @@ import json
 import logging
 import threading
 from importlib import resources
+from urllib.parse import urlsplit
 
 from websockets.asyncio.server import ServerConnection, serve
 from websockets.datastructures import Headers
@@ -54,6 +55,18 @@ def is_loopback(host: str) -> bool:
         return False
 
 
+def _origin(text: str) -> str:
+    """An origin as browsers send it ("https://example.org:8443"), or ShowFaceError: anything
+    else could never match, and the page the user meant to allow would be refused."""
+    url = urlsplit(text.strip())
+    if url.scheme not in ("http", "https") or not url.hostname or url.path not in ("", "/") \
+            or url.query or url.fragment or "*" in text:
+        raise ShowFaceError(f"--allow-origin {text!r} is not an origin",
+                            hint="give the other site as scheme://host[:port], e.g. "
+                                 "https://example.org (no path, no wildcard)")
+    return f"{url.scheme}://{url.netloc.lower()}"
+
+
 class ShowFaceServer:
     def __init__(self, character, *, host: str = "127.0.0.1", port: int = 0, size: int = 256,
                  generator: str = "fix", limits: Limits | None = None,
@@ -61,7 +74,7 @@ class ShowFaceServer:
         """allow_origins: other sites' pages (e.g. "https://example.org") that may use the
         player besides this server's own page."""
         self.character, self.host, self.port = character, host, int(port)
-        self.allow_origins = {o.rstrip("/") for o in allow_origins}
+        self.allow_origins = {_origin(o) for o in allow_origins}
         generator_class(generator)   # an unknown kernel is refused now, not at every page's connect
         self.size, self.generator = int(size), generator
         self.limits = limits or Limits()

@@ -227,6 +227,16 @@ def test_other_sites_only_when_allowed(demo):
             Page(server, origin="http://other.example")
 
 
+@pytest.mark.parametrize("origin", ["example.org", "*", "https://example.org/page.html",
+                                    "ftp://example.org", "https://"])
+def test_an_origin_that_could_never_match_is_refused(demo, origin):
+    """A browser sends "https://example.org": a bare host, a path or "*" would silently
+    refuse the very page the user meant to allow."""
+    from core.errors import ShowFaceError
+    with pytest.raises(ShowFaceError, match="--allow-origin"):
+        ShowFaceServer(demo, port=0, size=32, allow_origins=(origin,))
+
+
 def test_append_acts_while_playing(page):
     assert page.request("load", fml=DECISION)["ok"]
     assert page.request("play")["ok"]
