@@ -5,6 +5,7 @@ installed (eSpeak NG), otherwise from the text estimate of core.fml.talk_timing.
 """
 from __future__ import annotations
 
+import math
 import sys
 
 import core.fml as fml
@@ -21,8 +22,11 @@ def _events(items: list[str]) -> list[tuple[str, str, float]]:
             raise ShowFaceError(f"bad --event {item!r}", hint="use --event name=value or name=value@ms")
         try:
             at_ms = float(at) if at else 0.0
+            if not 0.0 <= at_ms < math.inf:
+                raise ValueError(at)
         except ValueError:
-            raise ShowFaceError(f"bad time in --event {item!r}", hint="use name=value@1500") from None
+            raise ShowFaceError(f"bad time in --event {item!r}",
+                                hint="use name=value@1500 (milliseconds from the story's start)") from None
         out.append((name.strip(), value.strip(), at_ms))
     return out
 

@@ -60,6 +60,9 @@ def test_timeline_bad_events_exit_2(capsys):
     assert main(["timeline", FIG36, "--event", "user=1@soon"]) == 2
     err = capsys.readouterr().err
     assert "declares no event 'nobody'" in err and "bad --event 'user'" in err and "bad time" in err
+    for when in ("-5", "nan", "inf"):   # a story time is a finite number of ms from its start
+        assert main(["timeline", FIG36, "--event", f"user=1@{when}"]) == 2
+        assert f"bad time in --event 'user=1@{when}'" in capsys.readouterr().err
 
 
 def test_fap_writes_a_file_at_the_given_rate(tmp_path, capsys):
