@@ -14,6 +14,7 @@ goes on from the same time, the thesis's dynamic content.
 """
 from __future__ import annotations
 
+import math
 import threading
 
 from PySide6.QtCore import QObject, QRectF, QSize, Qt, QTimer, Signal
@@ -123,9 +124,22 @@ class PlayerWidget(QWidget):
         self._state_changed()
 
     def seek(self, t_ms: float) -> None:
-        """Show the frame at t_ms (a pure function of the story); playing goes on from there."""
+        """Show the frame at t_ms (a pure function of the story); playing goes on from there.
+        A time past either end goes to that end (a host's slider may overshoot)."""
         player = self.player
-        self._reporting(lambda: player.seek(t_ms))
+        try:
+            t = float(t_ms)
+        except (TypeError, ValueError):
+            t = math.nan
+        if math.isnan(t):
+            exc = ShowFaceError(f"cannot seek to {t_ms!r}", hint="give a time in milliseconds")
+            self.errorOccurred.emit(exc.format())
+            raise exc
+        try:
+            t = min(max(0.0, t), player.duration_ms)
+        except ShowFaceError:   # no story yet: nothing to clamp to
+            t = max(0.0, t)
+        self._reporting(lambda: player.seek(t))
         if player.state != PLAYING:
             self._show_still(player.position_ms)
 

@@ -85,6 +85,24 @@ def test_seek_shows_that_frame_while_stopped(qtbot, embedded):
     assert not np.array_equal(player.player.render_frame(0.0), player.player.render_frame(600.0))
 
 
+def test_seek_stays_inside_the_story(qtbot, embedded):
+    """A host's slider may overshoot: the position stays between 0 and the story's end, and a
+    time that is no number is an error, not a frame at "nan"."""
+    player, _ = embedded
+    player.load(SHORT)
+    positions = []
+    player.positionChanged.connect(positions.append)
+    player.seek(1e12)
+    assert player.position_ms == player.duration_ms and positions[-1] == player.duration_ms
+    player.seek(-50.0)
+    assert player.position_ms == 0.0 and positions[-1] == 0.0
+    errors = []
+    player.errorOccurred.connect(errors.append)
+    with pytest.raises(ShowFaceError, match="seek"):
+        player.seek(float("nan"))
+    assert errors and "seek" in errors[-1] and player.position_ms == 0.0
+
+
 def test_bad_fml_is_reported_with_its_position_and_the_widget_goes_on(qtbot, embedded):
     player, frames = embedded
     errors = []
