@@ -25,7 +25,8 @@ from scipy.sparse.linalg import splu
 from core.errors import ShowFaceError
 from core.face.features import LINE_NAMES, POINT_NAMES, FaceFeatures
 from core.face.regions import (HEAD_RAYS, PATCH_FEATURES, PATCH_NAMES, TargetGuard, closest_on_line,
-                               face_frame, island_weights, islands, patch_labels, ray_hit)
+                               face_frame, face_levels, island_weights, islands, patch_labels,
+                               ray_hit)
 
 FIXED_POINT_STEPS = 6
 NEWTON_STEPS = 3
@@ -138,7 +139,7 @@ def build_weights(features: FaceFeatures, size: tuple[int, int], grid_step: int
             W[np.ix_(inside, np.arange(su.start, su.stop))] += wu[inside]
             W[np.ix_(inside, np.arange(sl_.start, sl_.stop))] += wl[inside]
 
-    fade = _fade(nodes, pts, size, grid_step)
+    fade = _fade(nodes, features, size, grid_step)
     W *= fade[:, None]
     K = _membrane(pts, (gh, gw), grid_step, fade)
     W += K @ (np.eye(len(pts)) - bilinear_matrix(pts, (gh, gw), grid_step) @ W)
@@ -192,9 +193,17 @@ def _membrane(pts: np.ndarray, grid_shape: tuple[int, int], grid_step: int, fade
     return splu(M).solve(np.asarray(A.T.todense()))
 
 
-def _fade(nodes: np.ndarray, pts: np.ndarray, size: tuple[int, int], grid_step: int) -> np.ndarray:
-    """1 inside the features' hull, falling smoothly to exactly 0 a grid step from the border."""
+# The neck's length below the chin (IOD units) over which the field falls to zero there: the body
+# does not move with the head (a turn or nod must not drag the collar along).
+NECK = 0.8
+
+
+def _fade(nodes: np.ndarray, features: FaceFeatures, size: tuple[int, int], grid_step: int
+          ) -> np.ndarray:
+    """1 inside the features' hull, falling smoothly to exactly 0 a grid step from the border
+    — and, below the face, within NECK of the chin."""
     width, height = size
+    pts = features.all_points()
     hull = cv2.convexHull(pts.astype(np.float32)).reshape(-1, 2)
     mask = np.full((height, width), 255, np.uint8)
     cv2.fillConvexPoly(mask, np.round(hull).astype(np.int32), 0)
@@ -205,7 +214,14 @@ def _fade(nodes: np.ndarray, pts: np.ndarray, size: tuple[int, int], grid_step: 
     d_border = np.minimum.reduce([nodes[:, 0], nodes[:, 1], width - 1 - nodes[:, 0],
                                   height - 1 - nodes[:, 1]]) - grid_step
     d_border = np.clip(d_border, 0.0, None)
-    return _smoothstep(d_border / np.maximum(d_border + d_hull, 1e-9))
+    reach = d_border + d_hull  # the fade's length: to the border ...
+    frame = face_frame(features)
+    v = frame.to_face(nodes)[:, 1]
+    v_chin = float(frame.to_face(pts)[:, 1].max())
+    v_mouth = face_levels(features, frame).mouth_mid
+    below = _smoothstep((v - v_mouth) / max(v_chin - v_mouth, 1e-6))
+    reach = reach * (1 - below) + np.minimum(reach, NECK * frame.iod) * below  # ... or the neck
+    return _smoothstep(1.0 - d_hull / np.maximum(reach, 1e-9))
 
 
 def _product_form(M: sp.csr_matrix):

@@ -87,3 +87,29 @@ def test_guard_leaves_consistent_targets_and_orders_crossing_ones(imm, turns):
     assert np.array_equal(fixed[inner], d[inner])  # the features a viewer looks at stay
     rel = np.linalg.norm(fixed[guard.j] - fixed[guard.i], axis=1)
     assert (rel <= guard.bound * 1.05 + 0.05).all()
+
+
+def test_a_turn_does_not_drag_the_body_along(assets):
+    """Below the chin the field falls to zero within a neck's length: the demo astronaut's
+    collar stays put while her head turns (it used to fade only towards the image border and
+    moved with the chin by 10 px)."""
+    from core.face.features import FaceFeatures
+    from core.face.regions import face_frame
+
+    demo = assets / "demo"
+    img = cv2.cvtColor(cv2.imread(str(demo / "astronaut.jpg")), cv2.COLOR_BGR2RGB)
+    base = FaceFeatures.load(demo / "features.json")
+    library = ftf.FtfLibrary(demo / "ftf")
+    warper = FixWarper(img, base)
+    frame = face_frame(base)
+    chin = base.all_points()[np.argmax(frame.to_face(base.all_points())[:, 1])]
+    down = frame.to_image(np.array([0.0, 1.0])) - frame.origin  # one IOD down the face
+    for key in ("head:yaw+30", "head:yaw-30", "head:pitch+20", "head:pitch-20"):
+        mx, my = warper.backward_map(ftf.apply(library.get(key), base))
+        ys, xs = np.mgrid[0:mx.shape[0], 0:mx.shape[1]]
+        moved = np.hypot(mx - xs, my - ys)
+        at = lambda p: moved[int(round(p[1])), int(round(p[0]))]
+        assert max(at(chin), at(chin - 0.5 * down)) > 3.0, key  # the head does move
+        for side in (-1.0, 0.0, 1.0):  # the collar ring, 1.2 IOD below the chin
+            p = chin + 1.2 * down + side * frame.iod * frame.axis
+            assert at(p) < 0.5, (key, side, at(p))
