@@ -10,7 +10,8 @@ from pathlib import Path
 
 from PySide6.QtCore import Signal
 from PySide6.QtWidgets import (QComboBox, QDialog, QFileDialog, QFormLayout, QHBoxLayout, QLabel,
-                               QLineEdit, QProgressBar, QPushButton, QSpinBox, QVBoxLayout)
+                               QDoubleSpinBox, QLineEdit, QProgressBar, QPushButton, QSpinBox,
+                               QVBoxLayout)
 
 from core.errors import ShowFaceError
 from core.fml import dumps, parse, save
@@ -19,7 +20,7 @@ FORMATS = {"MP4 video": ".mp4", "WAV sound": ".wav", "PNG sequence (folder)": ""
            "MPEG-4 FAP (.fap)": ".fap", "FML story": ".fml"}
 
 
-def export_story(text: str, character, out: str, *, fps: int, size: int, events,
+def export_story(text: str, character, out: str, *, fps: float, size: int, events,
                  progress=None, cancelled=None):
     """The worker's job: parse the snapshot and render it (core.render.export)."""
     from core.render.export import render_to_file
@@ -52,9 +53,10 @@ class ExportDialog(QDialog):
         self.size.setSingleStep(64)
         self.size.setValue(512)
         self.size.setSuffix(" px")
-        self.fps = QSpinBox()
+        self.fps = QDoubleSpinBox()  # NTSC rates (23.976, 29.97, 59.94) are fractional
+        self.fps.setDecimals(3)
         self.fps.setRange(1, 120)
-        self.fps.setValue(int(round(session.fps)))
+        self.fps.setValue(float(session.fps))
         self.fps.setSuffix(" fps")
         self.progress = QProgressBar()
         self.progress.setRange(0, 1000)
@@ -103,7 +105,7 @@ class ExportDialog(QDialog):
             self.path.setText(chosen)
 
     def choose(self, format_name: str, path: str | Path, size: int | None = None,
-               fps: int | None = None) -> None:
+               fps: float | None = None) -> None:
         """Fill the form (tests, scripts)."""
         self.format.setCurrentText(format_name)
         self.path.setText(str(path))

@@ -140,7 +140,7 @@ class StorySession(QObject):
         if getattr(self, "_track", (None,))[0] != key:
             from core.render.speech_track import SpeechTrack
             timeline = resolve(self.doc, events=self.events, timing=self.timing)
-            self._track = (key, SpeechTrack(timeline, self.utterances, int(round(timeline.fps))))
+            self._track = (key, SpeechTrack(timeline, self.utterances, timeline.fps))
         return self._track[1]
 
     @property

@@ -83,3 +83,21 @@ def test_export_wav_and_fap(qtbot, panels, tmp_path):
     assert fap.fps == 30 and len(fap.frames) == results["MPEG-4 FAP (.fap)"].frames
     assert any(1 in f.values for f in fap.frames)          # the visemes of the talks
     dialog.close()
+
+
+def test_export_at_an_ntsc_frame_rate(qtbot, panels, tmp_path):
+    from fractions import Fraction
+
+    panels.session.set_event("mood", "0", 0.0)
+    dialog = panels.show_export()
+    out = tmp_path / "ntsc.mp4"
+    dialog.choose("MP4 video", out, size=96, fps=29.97)
+    assert dialog.fps.value() == pytest.approx(29.97)
+    dialog.export_button.click()
+    qtbot.waitUntil(lambda: dialog.outcome is not None or dialog.error is not None, timeout=90_000)
+    assert dialog.error is None, dialog.message.text()
+    with av.open(str(out)) as box:
+        video = box.streams.video[0]
+        assert video.average_rate == Fraction(30000, 1001)
+        assert sum(1 for _ in box.decode(video)) == dialog.outcome.frames
+    dialog.close()
