@@ -8,11 +8,13 @@ points' displacements —
   * nodes in a face patch take an inverse-distance-weighted average of the closest points of the
     patch's features (eq. 4.14 with 1/d² weights; the printed formula weights by distance), the
     patch memberships blurred so the field is smooth across patch borders;
-  * the field fades to zero from the features' hull to the image border, which stays fixed;
+  * the field fades to zero from the features' hull to the image border, which stays fixed,
+    and below the face within a neck's length of the chin (the body does not turn or nod);
   * a smooth membrane correction (K) makes the bilinearly interpolated grid hit the feature
     points, which the coarse grid alone misses where features are closer than a cell.
-Per frame: d = target − base → F = W @ d on the base-side grid → the backward field B with
-x = s + F(s) by fixed-point steps (Newton where they do not converge) → the misses at the
+Per frame: d = target − base, made consistent (core.face.regions.TargetGuard: the outline gives
+way where it would cross the eyes, brows, nose or lips) → F = W @ d on the base-side grid → the
+backward field B with x = s + F(s) by fixed-point steps (Newton where they do not converge) → the misses at the
 target points spread by K → folds smoothed away → upsampled → one cv2.remap.
 """
 from __future__ import annotations
@@ -280,7 +282,7 @@ class FixWarper:
     def forward_field(self, target: FaceFeatures, d: np.ndarray | None = None) -> np.ndarray:
         """Base-side coarse displacement F (gh, gw, 2): where each base point goes."""
         if d is None:
-            d = displacements(self.features, target)
+            d = self.guard(displacements(self.features, target))
         return (self._W @ d.astype(np.float32)).reshape(*self.grid_shape, 2)
 
     def _sample_at(self, F: np.ndarray, B: np.ndarray) -> np.ndarray:
