@@ -36,6 +36,11 @@ def main(argv: list[str] | None = None) -> int:
     except ShowFaceError as exc:
         print(f"showface: {exc.format()}", file=sys.stderr)
         return 2
+    except OSError as exc:  # a file that cannot be read or written: the user's to fix, not a bug
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"showface: {where}{exc.strerror or exc} (check the path and its permissions)",
+              file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("showface: cancelled", file=sys.stderr)
         return 130

@@ -5,30 +5,11 @@ installed (eSpeak NG), otherwise from the text estimate of core.fml.talk_timing.
 """
 from __future__ import annotations
 
-import math
 import sys
 
 import core.fml as fml
+from core.cli.args import parse_events
 from core.errors import ShowFaceError, ValidationError
-
-
-def _events(items: list[str]) -> list[tuple[str, str, float]]:
-    """`name=value` (set at 0) or `name=value@ms` (set at that time in the story)."""
-    out = []
-    for item in items or []:
-        name, sep, rest = item.partition("=")
-        value, _, at = rest.partition("@")
-        if not sep or not name.strip() or not value.strip():
-            raise ShowFaceError(f"bad --event {item!r}", hint="use --event name=value or name=value@ms")
-        try:
-            at_ms = float(at) if at else 0.0
-            if not 0.0 <= at_ms < math.inf:
-                raise ValueError(at)
-        except ValueError:
-            raise ShowFaceError(f"bad time in --event {item!r}",
-                                hint="use name=value@1500 (milliseconds from the story's start)") from None
-        out.append((name.strip(), value.strip(), at_ms))
-    return out
 
 
 def _resolve(args) -> "fml.timeline.Timeline":
@@ -36,7 +17,7 @@ def _resolve(args) -> "fml.timeline.Timeline":
     doc = fml.load(args.story)
     timing, _ = speech_providers()
     try:
-        return fml.resolve(doc, events=_events(args.event), timing=timing)
+        return fml.resolve(doc, events=parse_events(args.event), timing=timing)
     except ShowFaceError as exc:
         if exc.file is None:
             exc = ShowFaceError(exc.message, file=args.story, line=exc.line, col=exc.col, hint=exc.hint)

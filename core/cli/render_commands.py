@@ -9,6 +9,7 @@ from __future__ import annotations
 import sys
 import time
 
+from core.cli.args import parse_events
 from core.errors import ShowFaceError
 
 
@@ -25,13 +26,6 @@ def parse_fps(text: str):
     if not 1 <= value <= 120:
         raise ShowFaceError(f"--fps {text}: must be between 1 and 120")
     return frame_rate(value)
-
-
-def parse_event(text: str) -> tuple[str, str]:
-    name, eq, value = text.partition("=")
-    if not eq or not name.strip():
-        raise ShowFaceError(f"--event {text!r}: expected NAME=VALUE", hint="e.g. --event user=1")
-    return name.strip(), value.strip()
 
 
 class ProgressBar:
@@ -68,7 +62,7 @@ def _render(args) -> int:
     fps = parse_fps(args.fps) if args.fps is not None else None
     if not 16 <= args.size <= 4096:
         raise ShowFaceError(f"--size {args.size}: must be between 16 and 4096 pixels")
-    events = dict(parse_event(e) for e in args.event or [])
+    events = parse_events(args.event)
     character = load_character(args.character)
     bar = ProgressBar(f"render {args.output}")
     try:
@@ -104,5 +98,5 @@ def register(sub) -> None:
     p.add_argument("--features-out", default=None,
                    help="write each frame's features as JSON lines to this file")
     p.add_argument("--event", action="append", metavar="NAME=VALUE",
-                   help="set an FML event before rendering (repeatable)")
+                   help="set an FML event: name=value (at 0) or name=value@ms; repeatable")
     p.set_defaults(func=_render)

@@ -10,7 +10,6 @@ import contextlib
 import json
 import os
 import sys
-import tempfile
 import wave
 from pathlib import Path
 
@@ -97,19 +96,9 @@ def _save_all(saves: list[tuple[Path, object]]) -> None:
     so a failed save leaves none of them (not a WAV without its phonemes)."""
     current = saves[0][0]
     try:
-        with contextlib.ExitStack() as stack:
-            streams = []
+        with contextlib.ExitStack() as stack:   # atomic_path writes into /dev/stdout or a pipe
             for current, write in saves:
-                if current.exists() and not current.is_file():
-                    # /dev/stdout, a pipe: write into it, never rename over it (root could)
-                    tmp = Path(stack.enter_context(tempfile.TemporaryDirectory())) / current.name
-                    write(tmp)
-                    streams.append((current, tmp))
-                else:
-                    write(stack.enter_context(atomic_path(current)))
-            for current, tmp in streams:
-                with open(current, "wb") as out:
-                    out.write(tmp.read_bytes())
+                write(stack.enter_context(atomic_path(current)))
     except OSError as exc:   # a rename failing on the way out names its target as filename2
         where = Path(exc.filename2) if getattr(exc, "filename2", None) else current
         raise ShowFaceError(f"cannot write the file: {exc.strerror or exc}", file=where,

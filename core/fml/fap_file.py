@@ -63,16 +63,9 @@ def dumps(seq: FapSequence) -> str:
 
 def write(seq: FapSequence, path: str | Path) -> None:
     path = Path(path)
-    if path.is_dir():   # the atomic rename would fail on it (or replace an empty folder)
-        raise ShowFaceError("is a folder, not a file name", file=str(path),
-                            hint="give a file name such as story.fap")
     text = dumps(seq)
     try:
-        if path.exists() and not path.is_file():   # /dev/stdout, a pipe: write into it, never
-            with open(path, "w", encoding="utf-8") as out:   # replace it (as root, rename would)
-                out.write(text)
-        else:
-            write_text_atomic(path, text)
+        write_text_atomic(path, text)   # also writes into /dev/stdout or a pipe; refuses folders
     except OSError as exc:
         raise ShowFaceError(f"cannot write the file: {exc.strerror or exc}", file=str(path),
                             hint="choose a folder you can write to") from None

@@ -67,7 +67,7 @@ def test_features_out_one_line_per_frame(assets, mp4, tmp_path):
     (["-c", "nobody"], "not found"),
     (["-c", "demo", "--event", "nope=1"], "declares no event"),
     (["-c", "demo", "--generator", "magic"], "unknown generator"),
-    (["-c", "demo", "--event", "novalue"], "NAME=VALUE"),
+    (["-c", "demo", "--event", "novalue"], "name=value"),
 ])
 def test_bad_input_clear_error_nothing_written(assets, tmp_path, capsys, args, words):
     out = tmp_path / "out" / "a.mp4"
