@@ -76,14 +76,15 @@ def _as_rgb(image) -> np.ndarray:
     return np.ascontiguousarray(arr)
 
 
-def detect_landmarks(image, upsample: int = 1) -> np.ndarray:
-    """The 68 iBUG landmarks (x, y) of the largest face in an RGB photo (array or path)."""
+def detect_landmarks(image, upsample: int = 1, source: str | Path | None = None) -> np.ndarray:
+    """The 68 iBUG landmarks (x, y) of the largest face in an RGB photo (array or path);
+    `source` names the photo in errors when `image` is an array read from it."""
     rgb = _as_rgb(image)
+    source = image if isinstance(image, (str, Path)) else source
     detector, predictor = _models()
     faces = detector(rgb, upsample)
     if not faces:
-        raise ShowFaceError("no face found in the photo",
-                            file=image if isinstance(image, (str, Path)) else None,
+        raise ShowFaceError("no face found in the photo", file=source,
                             hint="use a frontal, well-lit photo, or mark the features by hand")
     face = max(faces, key=lambda r: r.width() * r.height())
     shape = predictor(rgb, face)
@@ -137,7 +138,8 @@ def detect_features(image, *, progress=None, cancelled=None, upsample: int = 1,
     step(0.0)
     rgb = _as_rgb(image)
     step(0.2)
-    landmarks = detect_landmarks(rgb, upsample)
+    landmarks = detect_landmarks(rgb, upsample,
+                                 source=image if isinstance(image, (str, Path)) else None)
     step(0.8)
     name = Path(image).name if isinstance(image, (str, Path)) else None
     out = features_from_landmarks(landmarks, (rgb.shape[1], rgb.shape[0]), name, estimate)

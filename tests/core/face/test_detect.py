@@ -45,6 +45,17 @@ def test_detected_features_are_complete_valid_and_saveable(imm, tmp_path):
 
 
 @needs_dlib
+def test_no_face_names_the_photo(tmp_path):
+    import cv2
+
+    blank = tmp_path / "blank.png"
+    cv2.imwrite(str(blank), np.full((200, 200, 3), 128, np.uint8))
+    with pytest.raises(ShowFaceError, match="no face found") as err:
+        detect.detect_features(blank)
+    assert err.value.file == str(blank)
+
+
+@needs_dlib
 def test_no_face_and_bad_input():
     with pytest.raises(ShowFaceError, match="no face found"):
         detect.detect_landmarks(np.full((200, 200, 3), 128, np.uint8))
