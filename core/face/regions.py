@@ -351,6 +351,13 @@ def island_weights(nodes: np.ndarray, upper: np.ndarray, lower: np.ndarray
 _INNER = ("Eye", "Brow", "Nose", "Lip")
 
 
+# Within one lip or brow, the line that is often estimated (IMM has no inner lips or lower brow
+# lines) keeps to the one that is always marked, over a short reach (a lip's thickness).
+FOLLOWS = {"HighLipBottom": "HighLipTop", "LowLipTop": "LowLipBottom",
+           "RightBrowBottom": "RightBrowTop", "LeftBrowBottom": "LeftBrowTop"}
+FOLLOW_REACH = 0.3  # IOD units
+
+
 def feature_rank(name: str) -> int:
     if any(k in name for k in _INNER):
         return 0
@@ -377,7 +384,12 @@ class TargetGuard:
             rank[sl] = feature_rank(name)
         r = radius * face_frame(features).iod
         dist = np.linalg.norm(pts[None, :, :] - pts[:, None, :], axis=-1)
-        self.i, self.j = np.nonzero((rank[:, None] < rank[None, :]) & (dist < r))
+        pair = (rank[:, None] < rank[None, :]) & (dist < r)
+        near = dist < FOLLOW_REACH * face_frame(features).iod
+        for follower, leader in FOLLOWS.items():
+            if follower in layout and leader in layout:
+                pair[layout[leader], layout[follower]] |= near[layout[leader], layout[follower]]
+        self.i, self.j = np.nonzero(pair)
         # slack (pixels): coincident points (the Chin on the Head line) may differ sub-pixel
         self.bound = lipschitz * dist[self.i, self.j] + slack
         self.rounds = rounds

@@ -9,7 +9,7 @@ import pytest
 
 from core.face import ftf
 from core.face.imm import load_asf
-from core.face.regions import TargetGuard, islands
+from core.face.regions import FOLLOWS, TargetGuard, islands
 from core.face.warp import FixWarper, displacements, feature_layout
 
 MODELS = ("02", "03", "05", "06", "08", "09", "10", "11")
@@ -82,9 +82,12 @@ def test_guard_leaves_consistent_targets_and_orders_crossing_ones(imm, turns):
     d = displacements(base, ftf.apply(turns["4"], base))
     fixed = guard(d)
     assert not np.array_equal(fixed, d)  # the learned turn's outline crosses the brows
+    # the features a viewer looks at stay (an estimated brow bottom or inner lip may follow
+    # its marked line)
     inner = np.concatenate([np.arange(layout[n].start, layout[n].stop) for n in layout
-                            if "Eye" in n or "Brow" in n or "Nose" in n])
-    assert np.array_equal(fixed[inner], d[inner])  # the features a viewer looks at stay
+                            if any(k in n for k in ("Eye", "Brow", "Nose", "Lip"))
+                            and n not in FOLLOWS])
+    assert np.array_equal(fixed[inner], d[inner])
     rel = np.linalg.norm(fixed[guard.j] - fixed[guard.i], axis=1)
     assert (rel <= guard.bound * 1.05 + 0.05).all()
 
