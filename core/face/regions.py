@@ -369,11 +369,12 @@ def feature_rank(name: str) -> int:
 
 
 class TargetGuard:
-    """Keeps nearby feature points of different rank from crossing: the lower-ranked point of
-    each pair within `radius` (IOD units) moves so that the pair's relative displacement is at
-    most `lipschitz` × their base distance + `slack` (projections, smoothed along its line). A displacement
-    field with a Lipschitz constant below 1 is one-to-one, so the warp can meet the result. A
-    target that already satisfies this is left exactly as it is: features land where sent."""
+    """Keeps nearby feature points of different rank (and a FOLLOWS line and its leader) from
+    crossing: the lower-ranked point of each pair within `radius` (IOD units) moves so that
+    the pair's relative displacement is at most `lipschitz` × their base distance + `slack`
+    (projections, smoothed along its line). A displacement field with a Lipschitz constant
+    below 1 is one-to-one, so the warp can meet the result. A target that already satisfies
+    this is left exactly as it is: features land where sent."""
 
     def __init__(self, features: FaceFeatures, layout: dict[str, slice], radius: float = 0.8,
                  lipschitz: float = 0.75, slack: float = 0.5, rounds: int = 10,
