@@ -1,7 +1,7 @@
 """Export the open story: MP4 (H.264 + AAC), WAV, a PNG sequence (a folder), MPEG-4 .fap, FML.
 
-The render runs on the main window's TaskRunner (core.render.export.render_to_file with
-progress and cancel) on a snapshot of the document — a worker never reads the live one while
+The render runs on the main window's TaskRunner (studio.export.render: core's render path with
+progress and cancel, on the session's speech cache) on a snapshot of the document — a worker never reads the live one while
 the user edits it — with the events set so far in the preview.
 """
 from __future__ import annotations
@@ -14,18 +14,11 @@ from PySide6.QtWidgets import (QComboBox, QDialog, QFileDialog, QFormLayout, QHB
                                QVBoxLayout)
 
 from core.errors import ShowFaceError
-from core.fml import dumps, parse, save
+from core.fml import dumps, save
+from studio.export.render import export_story
 
 FORMATS = {"MP4 video": ".mp4", "WAV sound": ".wav", "PNG sequence (folder)": "",
            "MPEG-4 FAP (.fap)": ".fap", "FML story": ".fml"}
-
-
-def export_story(text: str, character, out: str, *, fps: float, size: int, events,
-                 progress=None, cancelled=None):
-    """The worker's job: parse the snapshot and render it (core.render.export)."""
-    from core.render.export import render_to_file
-    return render_to_file(parse(text), character, out, fps=fps, size=size, events=events,
-                          progress=progress, cancelled=cancelled)
 
 
 class ExportDialog(QDialog):
@@ -139,7 +132,9 @@ class ExportDialog(QDialog):
         self.task_id = self.runner.run(
             f"Export {Path(out).name}", export_story, dumps(self.session.doc),
             self.session.character, out, fps=self.fps.value(), size=self.size.value(),
-            events=list(self.session.events), on_done=self._done, on_error=self._fail)
+            events=list(self.session.events), utterances=self.session.utterances,
+            on_done=self._done, on_error=self._fail)
+        self.cancel_button.setText("Cancel")
 
     def cancel(self) -> None:
         if self.task_id is not None:
@@ -147,6 +142,7 @@ class ExportDialog(QDialog):
             self.task_id = None
             self.export_button.setEnabled(True)
             self.message.setText("Cancelled; nothing was written.")
+            self.cancel_button.setText("Close")
             self.failed_export.emit("cancelled")
         else:
             self.reject()
@@ -160,6 +156,7 @@ class ExportDialog(QDialog):
         self.outcome = result
         self.export_button.setEnabled(True)
         self.progress.setValue(1000)
+        self.cancel_button.setText("Close")     # nothing left to cancel
         frames = getattr(result, "frames", None)
         where = getattr(result, "path", result)
         self.message.setText(f"Written {where}" + (f" ({frames} frames)" if frames else ""))
@@ -168,6 +165,7 @@ class ExportDialog(QDialog):
     def _fail(self, text: str) -> None:
         self.task_id = None
         self.error = text
+        self.cancel_button.setText("Close")
         self.export_button.setEnabled(True)
         self.message.setText(text)
         self.failed_export.emit(text)
