@@ -6,8 +6,9 @@ the reason beside it and changes nothing. A good one is one undoable command.
 """
 from __future__ import annotations
 
-from PySide6.QtCore import QTimer
-from PySide6.QtWidgets import QComboBox, QFormLayout, QLabel, QLineEdit, QVBoxLayout, QWidget
+from PySide6.QtCore import QSize, QTimer
+from PySide6.QtWidgets import (QComboBox, QFormLayout, QFrame, QLabel, QLineEdit, QScrollArea,
+                               QSizePolicy, QVBoxLayout, QWidget)
 
 from core.authoring.layout import Block, Group, Section
 from core.errors import ShowFaceError
@@ -32,11 +33,22 @@ class PropertiesPanel(QWidget):
         self.error.setWordWrap(True)
         self.error.setStyleSheet("color: #b71c1c;")
         self.fields: dict[str, QLineEdit | QComboBox] = {}
+        # the fields scroll: a selection with many fields must not grow the dock (that moved
+        # the timeline under the mouse between a click and a drag)
+        content = QWidget()
+        inner = QVBoxLayout(content)
+        inner.addWidget(self.title)
+        inner.addWidget(self.form_host)
+        inner.addWidget(self.error)
+        inner.addStretch(1)
+        self.scroll = QScrollArea()
+        self.scroll.setWidgetResizable(True)
+        self.scroll.setFrameShape(QFrame.Shape.NoFrame)
+        self.scroll.setWidget(content)
         layout = QVBoxLayout(self)
-        layout.addWidget(self.title)
-        layout.addWidget(self.form_host)
-        layout.addWidget(self.error)
-        layout.addStretch(1)
+        layout.setContentsMargins(0, 0, 0, 0)
+        layout.addWidget(self.scroll)
+        self.setSizePolicy(QSizePolicy.Policy.Preferred, QSizePolicy.Policy.Ignored)
         session.selection_changed.connect(self.show_item)
         # refilled later: the change may come from a field's own editingFinished handler
         self._timer = QTimer(self)
@@ -45,13 +57,35 @@ class PropertiesPanel(QWidget):
         self._timer.timeout.connect(self._refresh)
         session.changed.connect(self._timer.start)
 
+    def sizeHint(self) -> QSize:          # the same whatever is selected
+        return QSize(280, 220)
+
+    def minimumSizeHint(self) -> QSize:
+        return QSize(160, 80)
+
     def _refresh(self) -> None:
         if self.node is not None and any(n is self.node for n in self.session.doc.walk()):
+            self._title(self._placed(self.node))     # the edit may have moved it
             self._fill()
         elif self.node is not None:
             self.show_item(None)
 
+    def _placed(self, node):
+        """The block, group or act of `node` in the current layout (None when not laid out)."""
+        try:
+            lay = self.session.layout()
+        except ShowFaceError:
+            return None
+        return next((x for x in (*lay.blocks, *lay.groups, *lay.sections) if x.node is node), None)
+
     def show_item(self, item) -> None:
+        self._title(item)
+        self.error.clear()
+        self._fill()
+
+    def _title(self, item) -> None:
+        if item is None and self.node is not None:
+            return                      # not laid out (a branch not shown): keep the old title
         self.node = None
         if isinstance(item, Block):
             self.node = item.node
@@ -67,8 +101,6 @@ class PropertiesPanel(QWidget):
             self.title.setText(f"<b>{item.kind}</b> {item.start_ms / 1000:.2f}–{item.end_ms / 1000:.2f} s")
         else:
             self.title.setText("Select a block on the timeline")
-        self.error.clear()
-        self._fill()
 
     def _fill(self) -> None:
         while self.form.rowCount():

@@ -1,0 +1,55 @@
+"""The window on common screens: it fits 1366×768, and selecting or editing a block moves no
+dock (a drag started on the timeline lands where it was started)."""
+from __future__ import annotations
+
+import re
+
+from PySide6.QtCore import QPoint
+from PySide6.QtWidgets import QApplication
+
+from tests.studio.gui_driving import click, drag
+
+
+def shown(qtbot, window, w, h):
+    window.resize(w, h)
+    window.show()
+    qtbot.waitExposed(window)
+    window.story.arrange_docks()
+    for _ in range(3):
+        QApplication.processEvents()
+    window.story.timeline.scene.flush()
+
+
+def test_selecting_a_block_moves_no_dock(qtbot, window):
+    shown(qtbot, window, 1366, 768)
+    panels = window.story
+    tl, session = panels.timeline, panels.session
+    docks = [panels.timeline_dock, panels.properties_dock, panels.preview_dock]
+    before = [d.geometry() for d in docks]
+    smile = next(b for b in session.layout().blocks if b.label.startswith("smile"))
+    p = tl.block_point(smile.id)
+    click(tl.view, p.x(), p.y())
+    assert session.selection.id == smile.id
+    for _ in range(3):
+        QApplication.processEvents()
+    assert [d.geometry() for d in docks] == before
+
+
+def test_properties_title_follows_a_drag(qtbot, window):
+    shown(qtbot, window, 1366, 768)
+    panels = window.story
+    tl, session = panels.timeline, panels.session
+    surprise = next(b for b in session.layout().blocks if b.label.startswith("surprise"))
+    p = tl.block_point(surprise.id)
+    click(tl.view, p.x(), p.y())
+    for _ in range(3):
+        QApplication.processEvents()
+    start = surprise.start_ms
+    dx = 660 * tl.scene.geometry.px_per_ms
+    drag(tl.view, (p.x(), p.y()), (p.x() + dx, p.y()))
+    for _ in range(3):
+        QApplication.processEvents()
+    moved = next(b for b in session.layout().blocks if b.label.startswith("surprise"))
+    assert moved.start_ms > start + 300
+    a, b = map(float, re.search(r"([\d.]+)–([\d.]+) s", panels.properties.title.text()).groups())
+    assert (a, b) == (round(moved.start_ms / 1000, 2), round(moved.end_ms / 1000, 2))
