@@ -41,7 +41,7 @@ class MainWindow(QMainWindow):
         self.messages: list[str] = []   # every error or warning shown, newest last
         self._recovered = False
         self.auto_guess = True   # imported photos without features start from the automatic guess
-        self.resize(1400, 880)
+        self._fit_to_screen()
 
         self.editor = FeatureEditor(self)
         self.tester = FtfTester(self)
@@ -55,7 +55,6 @@ class MainWindow(QMainWindow):
                                          Qt.DockWidgetArea.LeftDockWidgetArea)
         self.undo_view = QUndoView(self.undo_stack)
         self.undo_dock = self.add_dock(self.undo_view, "History", Qt.DockWidgetArea.LeftDockWidgetArea)
-        self.images_dock.setMinimumWidth(320)
         self.images_panel.image_selected.connect(self.show_image)
         self.tabs.currentChanged.connect(self._tab_changed)
 
@@ -75,6 +74,16 @@ class MainWindow(QMainWindow):
             self.restoreGeometry(geometry)
         if state is not None:
             self.restoreState(state)
+
+    def _fit_to_screen(self) -> None:
+        """A first size that fits the screen (1366×768 laptops too); a saved geometry wins."""
+        from PySide6.QtGui import QGuiApplication
+        screen = QGuiApplication.primaryScreen()
+        avail = screen.availableGeometry() if screen is not None else None
+        if avail is None or avail.width() < 200:
+            self.resize(1400, 880)
+            return
+        self.resize(min(1680, avail.width()), min(1000, avail.height() - 30))
 
     # --- API for panels -------------------------------------------------------------------
     def push(self, command: Command) -> None:

@@ -54,10 +54,23 @@ class StoryPanels:
         window = self.window
         if window.settings.value("window_state") is not None:
             return
-        window.resizeDocks([self.timeline_dock], [max(330, window.height() * 2 // 5)],
+        if window.height() < 900:
+            # a laptop screen: the preview has the right column to itself; the block's
+            # properties and the XML are tabs beside the history, on the left
+            left = Qt.DockWidgetArea.LeftDockWidgetArea
+            for dock in (self.properties_dock, self.xml_dock):
+                window.addDockWidget(left, dock)    # (tabifying across areas is ignored)
+                window.tabifyDockWidget(window.undo_dock, dock)
+            self.properties_dock.raise_()
+        window.resizeDocks([self.timeline_dock], [max(260, window.height() * 2 // 5)],
                            Qt.Orientation.Vertical)
-        window.resizeDocks([self.preview_dock], [max(480, window.width() // 3)], Qt.Orientation.Horizontal)
-        window.resizeDocks([self.preview_dock, self.properties_dock], [3, 2], Qt.Orientation.Vertical)
+        window.resizeDocks([self.preview_dock], [max(400, window.width() * 3 // 10)],
+                           Qt.Orientation.Horizontal)
+        window.resizeDocks([window.images_dock], [max(250, window.width() // 6)],
+                           Qt.Orientation.Horizontal)
+        if window.height() >= 900:
+            window.resizeDocks([self.preview_dock, self.properties_dock], [3, 2],
+                               Qt.Orientation.Vertical)
 
     def edit_properties(self, block) -> None:
         self.session.select(block)

@@ -19,6 +19,7 @@ from core.project.learning import default_transitions, learn_jobs, learning_jobs
 from core.project.photos import PHOTO_SUFFIXES, import_photo
 from core.project.states import SUGGESTED_STATES
 from studio.editor import marking_ops
+from studio.flow_layout import flow_widget
 
 TOTAL = len(LINE_NAMES) + len(POINT_NAMES)
 
@@ -52,9 +53,13 @@ class ImageSetsPanel(QWidget):
         row = QHBoxLayout()
         row.addWidget(self.state, 1)
         row.addWidget(self.tag_button)
-        buttons = QHBoxLayout()
-        for b in (self.import_button, self.remove_button, self.character_button):
-            buttons.addWidget(b)
+        # the buttons wrap in a narrow dock (the window must fit a 1366 px screen)
+        buttons_host, _flow = flow_widget([self.import_button, self.remove_button,
+                                           self.character_button])
+        self.state.setMinimumContentsLength(6)
+        self.learn_from.setMinimumContentsLength(6)
+        for combo in (self.state, self.learn_from):
+            combo.setSizeAdjustPolicy(QComboBox.SizeAdjustPolicy.AdjustToMinimumContentsLengthWithIcon)
         learn_row = QHBoxLayout()
         learn_row.addWidget(QLabel("from"))
         learn_row.addWidget(self.learn_from, 1)
@@ -62,7 +67,7 @@ class ImageSetsPanel(QWidget):
         layout = QVBoxLayout(self)
         layout.addWidget(self.tree, 1)
         layout.addLayout(row)
-        layout.addLayout(buttons)
+        layout.addWidget(buttons_host)
         layout.addLayout(learn_row)
         layout.addWidget(self.characters_label)
         self.tree.currentItemChanged.connect(self._current_changed)

@@ -14,11 +14,12 @@ import numpy as np
 
 from PySide6.QtCore import QObject, Qt, Signal
 from PySide6.QtGui import QAction, QKeySequence, QPixmap
-from PySide6.QtWidgets import (QCheckBox, QComboBox, QHBoxLayout, QLabel, QLineEdit, QPushButton,
+from PySide6.QtWidgets import (QCheckBox, QComboBox, QLabel, QLineEdit, QPushButton,
                                QSizePolicy, QSlider, QVBoxLayout, QWidget)
 
 from core.authoring.layout import Block, Group
 from core.errors import ShowFaceError
+from studio.flow_layout import flow_widget
 from studio.preview.slicer import PreviewSlicer
 from studio.qimage import rgb_to_qimage
 
@@ -48,7 +49,7 @@ class PreviewPanel(QWidget):
 
         self.image = QLabel()
         self.image.setAlignment(Qt.AlignmentFlag.AlignCenter)
-        self.image.setMinimumSize(200, 200)
+        self.image.setMinimumSize(160, 120)
         self.image.setSizePolicy(QSizePolicy.Policy.Expanding, QSizePolicy.Policy.Expanding)
         self.image.setStyleSheet("background: #20242a;")
         self.play_button = QPushButton("▶ Play")
@@ -61,12 +62,12 @@ class PreviewPanel(QWidget):
         self.next_button = QPushButton("|▶")
         self.next_button.setToolTip("one frame on")
         self.next_button.clicked.connect(lambda: self.step(1))
-        self.face_box = QCheckBox("Face close-up")
+        self.face_box = QCheckBox("Close-up")
         self.face_box.setToolTip("show the face only (the whole frame is still what is exported)")
         self.face_box.setChecked(True)
         self.face_box.toggled.connect(lambda _on: self.shown_image is not None
                                       and self._show(self.shown_t, self.shown_image))
-        self.loop_box = QCheckBox("Loop selection")
+        self.loop_box = QCheckBox("Loop")
         self.loop_box.setToolTip("loop the range shift-dragged on the ruler, else the selected block")
         self.slider = QSlider(Qt.Orientation.Horizontal)
         self.slider.valueChanged.connect(self._slid)
@@ -74,20 +75,22 @@ class PreviewPanel(QWidget):
         self.notice = QLabel()
         self.notice.setWordWrap(True)
         self.notice.setStyleSheet("color: #a65b00;")
-        self.events_row = QHBoxLayout()
+        # both rows wrap when the dock is narrow (the window must fit a 1366 px screen)
+        self.events_host, self.events_row = flow_widget([])
         self.event_buttons: dict[tuple[str, str], QPushButton] = {}
         self._event_names: list[str] = []
-        transport = QHBoxLayout()
-        for w in (self.play_button, self.stop_button, self.back_button, self.next_button,
-                  self.loop_box, self.face_box):
-            transport.addWidget(w)
-        transport.addStretch(1)
-        transport.addWidget(self.time_label)
+        for b in (self.play_button, self.stop_button, self.back_button, self.next_button):
+            b.setSizePolicy(QSizePolicy.Policy.Maximum, QSizePolicy.Policy.Fixed)
+            b.setMinimumWidth(0)
+            b.setStyleSheet("padding: 3px 8px;")
+        self.transport, _flow = flow_widget(
+            [self.play_button, self.stop_button, self.back_button, self.next_button,
+             self.loop_box, self.face_box, None, self.time_label])
         layout = QVBoxLayout(self)
         layout.addWidget(self.image, 1)
         layout.addWidget(self.slider)
-        layout.addLayout(transport)
-        layout.addLayout(self.events_row)
+        layout.addWidget(self.transport)
+        layout.addWidget(self.events_host)
         layout.addWidget(self.notice)
         from core.sound import sound_available
         note = sound_available()[1]
@@ -187,7 +190,7 @@ class PreviewPanel(QWidget):
             reset = QPushButton("Reset events")
             reset.clicked.connect(self.session.clear_events)
             self.events_row.addWidget(reset)
-        self.events_row.addStretch(1)
+        self.events_host.updateGeometry()
 
     def _label(self) -> None:
         fps = self.session.fps
@@ -198,7 +201,9 @@ class PreviewPanel(QWidget):
             total = 0.0
         pending = self.session.layout().pending
         wait = f" — waits for {pending['event']}" if pending else ""
-        self.time_label.setText(f"{t / 1000:.2f} s · frame {int(round(t * fps / 1000))} / {total:.2f} s{wait}")
+        self.time_label.setText(f"{t / 1000:.2f} / {total:.2f} s · f{int(round(t * fps / 1000))}{wait}")
+        self.time_label.setToolTip(f"{t / 1000:.2f} s, frame {int(round(t * fps / 1000))}, of "
+                                   f"{total:.2f} s{wait}")
 
     # ---- frames ----------------------------------------------------------------------------
     def face_box_of(self, image) -> tuple[int, int, int, int] | None:

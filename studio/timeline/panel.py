@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from PySide6.QtCore import QMimeData, QPointF, Qt
 from PySide6.QtGui import QAction, QDrag, QKeySequence, QPainter
-from PySide6.QtWidgets import (QCheckBox, QGraphicsView, QHBoxLayout, QMenu, QToolButton,
+from PySide6.QtWidgets import (QCheckBox, QGraphicsView, QMenu, QToolButton,
                                QVBoxLayout, QWidget)
 
 from core.authoring import block_edits as be
@@ -15,6 +15,7 @@ from core.authoring.layout import Block, Group, Section
 from core.authoring.palette import KINDS, TITLES, add_act
 from core.errors import ShowFaceError
 from core.fml import model as m
+from studio.flow_layout import flow_widget
 from studio.timeline.scene import TimelineScene
 
 MIME = "application/x-showface-block"
@@ -108,7 +109,8 @@ class TimelinePanel(QWidget):
         self.scene = TimelineScene(session, self)
         self.view = TimelineView(self.scene)
         self.buttons: dict[str, PaletteButton] = {}
-        bar = QHBoxLayout()
+        # the palette and actions wrap onto a second row in a narrow window
+        bar_host, bar = flow_widget([])
         bar.setContentsMargins(2, 2, 2, 2)
         for kind in KINDS:
             button = PaletteButton(TITLES[kind], ("move", kind), self)
@@ -123,7 +125,6 @@ class TimelinePanel(QWidget):
         self.behaviour_menu.aboutToShow.connect(self._fill_behaviours)
         self.behaviour_button.setMenu(self.behaviour_menu)
         bar.addWidget(self.behaviour_button)
-        bar.addSpacing(12)
         self.actions_: dict[str, QAction] = {}
         for key, text, shortcut, slot in (
                 ("act", "New act", None, self.new_act),
@@ -152,10 +153,9 @@ class TimelinePanel(QWidget):
                                  "to turn it off)")
         self.snap_box.toggled.connect(lambda on: setattr(self.scene, "snapping", on))
         bar.addWidget(self.snap_box)
-        bar.addStretch(1)
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
-        layout.addLayout(bar)
+        layout.addWidget(bar_host)
         layout.addWidget(self.view)
         self.scene.tool_used.connect(lambda: self.arm(None))
 

@@ -53,3 +53,24 @@ def test_properties_title_follows_a_drag(qtbot, window):
     assert moved.start_ms > start + 300
     a, b = map(float, re.search(r"([\d.]+)–([\d.]+) s", panels.properties.title.text()).groups())
     assert (a, b) == (round(moved.start_ms / 1000, 2), round(moved.end_ms / 1000, 2))
+
+
+def test_the_window_fits_a_1366_screen(qtbot, window, tmp_path):
+    from core.project.demo import make_demo_project
+    make_demo_project(tmp_path / "demo")
+    assert window.open_project(tmp_path / "demo")
+    assert window.editor.image_id is not None           # the demo photo is loaded
+    for dock in window.findChildren(type(window.story.preview_dock)):
+        dock.show()
+    assert window.minimumSizeHint().width() <= 1280
+    shown(qtbot, window, 1366, 768)
+    assert window.width() <= 1366
+    preview = window.story.preview
+    dock = window.story.preview_dock
+    inside = dock.rect()
+    for w in (preview.play_button, preview.time_label, preview.next_button):
+        assert w.isVisible()
+        top_left = w.mapTo(dock, QPoint(0, 0))
+        assert inside.contains(top_left) and inside.contains(
+            top_left + QPoint(w.width() - 1, w.height() - 1)), w
+    assert "6." in preview.time_label.text()               # 0.00 / 6.xx s: the total shows
