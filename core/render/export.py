@@ -61,7 +61,8 @@ def run_sinks(program, generator, sinks, *, progress=None, cancelled=None, worke
     done = 0
     try:
         yuv = any(getattr(s, "wants_yuv", False) for s in sinks)
-        mixer = StreamMixer(program, generator, workers=workers, yuv=yuv)
+        rgb = any(getattr(s, "needs_rgb", getattr(s, "needs_images", True)) for s in sinks)
+        mixer = StreamMixer(program, generator, workers=workers, yuv=yuv, rgb=rgb)
         for frame in mixer.frames(cancelled=cancelled):
             for s in sinks:
                 s.write(frame)

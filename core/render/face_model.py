@@ -23,6 +23,7 @@ from core.face.newareas import fill_mouth, stretch_mask
 from core.face.warp import FixWarper
 from core.fml.state import FaceState
 from core.render import fap_semantics
+from core.render.generators.base import to_i420
 
 HEAD_KEYS = {"yaw": ("head:yaw+30", "head:yaw-30", 30.0),
              "pitch": ("head:pitch+20", "head:pitch-20", 20.0)}
@@ -60,6 +61,8 @@ class FaceModel:
         step = max(4, int(round(0.12 * self.frame.es)))  # a few cells across an eye
         self._warper = FixWarper(crop, local, grid_step=step)
         self._crop = crop
+        self._even_roi = (x0 // 2 * 2, y0 // 2 * 2, min(w, -(-x1 // 2) * 2), min(h, -(-y1 // 2) * 2))
+        self._base_yuv = to_i420(image)
         self._second = self._second_photo(character, w, h, step)
         # a base photo with the lips apart already shows its own mouth: the warp stretches it
         self._fill = mouth_opening(features) < 0.02 * self.frame.es
@@ -133,24 +136,56 @@ class FaceModel:
         return out
 
     # ---- the frame ----------------------------------------------------------------------
-    def render(self, target: FaceFeatures) -> np.ndarray:
+    def _patch(self, target: FaceFeatures) -> np.ndarray:
+        """The warped region of interest (the rest of the frame is the photo)."""
         x0, y0, x1, y1 = self.roi
         local = target.transformed(lambda p: p - np.array([x0, y0]))
         if self._second is None:
-            patch = self._warper.warp(local)
-        else:  # where the base photo is stretched, take the second photo warped alike
-            mx, my = self._warper.backward_map(local)
-            patch = cv2.remap(self._crop, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-            mask = stretch_mask(mx, my)[..., None]
-            if float(mask.max()) > 0.01:
-                second = self._second.warp(local).astype(np.float32)
-                patch = np.clip(patch * (1 - mask) + second * mask + 0.5, 0, 255).astype(np.uint8)
+            return self._warper.warp(local)
+        # where the base photo is stretched, take the second photo warped alike
+        mx, my = self._warper.backward_map(local)
+        patch = cv2.remap(self._crop, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        mask = stretch_mask(mx, my)[..., None]
+        if float(mask.max()) > 0.01:
+            second = self._second.warp(local).astype(np.float32)
+            patch = np.clip(patch * (1 - mask) + second * mask + 0.5, 0, 255).astype(np.uint8)
+        return patch
+
+    def _fills(self, target: FaceFeatures) -> bool:
+        return self._fill and mouth_opening(target) >= 1.0
+
+    def render(self, target: FaceFeatures) -> np.ndarray:
+        x0, y0, x1, y1 = self.roi
         out = self.image.copy()
-        out[y0:y1, x0:x1] = patch
-        if not self._fill or mouth_opening(target) < 1.0:
+        out[y0:y1, x0:x1] = self._patch(target)
+        if not self._fills(target):
             return out
         # the in-mouth image: the character's own, or core.face's generic one
         return fill_mouth(out, target, self.in_mouth)
+
+    def render_yuv(self, target: FaceFeatures) -> np.ndarray:
+        """`render(target)` as I420 (core.render.generators.base.to_i420), without making the
+        RGB frame: the photo's I420 with only the region of interest converted. 4:2:0 takes
+        each 2x2 block on its own, so the region, grown to even bounds, converts alike."""
+        if self._fills(target):  # the mouth fill paints the whole frame: convert all of it
+            return to_i420(self.render(target))
+        x0, y0, x1, y1 = self.roi
+        ex0, ey0, ex1, ey1 = self._even_roi
+        region = self.image[ey0:ey1, ex0:ex1].copy()
+        region[y0 - ey0:y1 - ey0, x0 - ex0:x1 - ex0] = self._patch(target)
+        out = self._base_yuv.copy()
+        for dst, src, s in zip(i420_planes(out), i420_planes(to_i420(region)), (1, 2, 2)):
+            dst[ey0 // s:ey1 // s, ex0 // s:ex1 // s] = src
+        return out
+
+
+def i420_planes(yuv: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Views of the Y (h, w), U and V (h/2, w/2) planes of an OpenCV I420 buffer (3h/2, w)."""
+    h, w = yuv.shape[0] * 2 // 3, yuv.shape[1]
+    flat = yuv.reshape(-1)
+    q = (h // 2) * (w // 2)
+    return (flat[:h * w].reshape(h, w), flat[h * w:h * w + q].reshape(h // 2, w // 2),
+            flat[h * w + q:h * w + 2 * q].reshape(h // 2, w // 2))
 
 
 def _flat(f: FaceFeatures, like: FaceFeatures) -> np.ndarray:

@@ -21,10 +21,11 @@ def default_workers() -> int:
 
 class StreamMixer:
     def __init__(self, program: Program, generator, *, workers: int | None = None, ahead: int = 8,
-                 yuv: bool = False):
+                 yuv: bool = False, rgb: bool = True):
         self.program = program
         self.generator = generator
         self.yuv = yuv  # also give each frame as I420 (converted on the workers, for H.264)
+        self.rgb = rgb  # False: `image` is None (an MP4-only export needs only the I420 frame)
         self.workers = workers or default_workers()
         self.ahead = max(1, ahead)
 
@@ -32,7 +33,7 @@ class StreamMixer:
         sp = self.program.splitter
         t = sp.time_of(index)
         state = sp.state(t)
-        return MixedFrame(index, t, state, self.generator.render(state),
+        return MixedFrame(index, t, state, self.generator.render(state) if self.rgb else None,
                           self.program.audio.block(index),
                           self.generator.render_yuv(state) if self.yuv else None)
 

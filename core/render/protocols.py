@@ -71,7 +71,7 @@ class MixedFrame:
     index: int
     t_ms: float
     state: FaceState
-    image: np.ndarray
+    image: np.ndarray | None     # None when no sink needs RGB (an MP4 export: see `yuv`)
     block: np.ndarray
     yuv: np.ndarray | None = None   # the image as I420, made on a worker when a sink wants it
 
@@ -84,7 +84,9 @@ class Mixer(Protocol):
 @runtime_checkable
 class Sink(Protocol):
     """Where the stream goes. `open` before the first frame, `close` after the last (commits
-    the file), `abort` on cancel or failure (leaves nothing under the target name)."""
+    the file), `abort` on cancel or failure (leaves nothing under the target name).
+    Optional flags: `needs_images = False` (no frames drawn at all), `wants_yuv = True` (give
+    `MixedFrame.yuv`), `needs_rgb = False` (`MixedFrame.image` may be None)."""
 
     def open(self, width: int, height: int, fps: Fraction, sample_rate: int) -> None: ...
 

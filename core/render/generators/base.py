@@ -26,6 +26,11 @@ def output_size(width: int, height: int, size: int) -> tuple[int, int]:
 STEPS = {"visemes": 0.04, "expressions": 0.04, "head": 0.25, "faps": 16.0}
 
 
+def to_i420(rgb: np.ndarray) -> np.ndarray:
+    """RGB (h, w, 3) -> I420 as OpenCV lays it out: (3h/2, w), Y then U then V planes."""
+    return cv2.cvtColor(np.ascontiguousarray(rgb), cv2.COLOR_RGB2YUV_I420)
+
+
 def state_key(state: FaceState) -> tuple:
     def q(d, step):
         return tuple(sorted((k, round(v / step)) for k, v in d.items() if round(v / step)))
@@ -41,11 +46,44 @@ def snapped(state: FaceState) -> FaceState:
                      talks=state.talks, waiting=state.waiting)
 
 
+class FrameCache:
+    """A thread-safe LRU of frames, bounded by count and by bytes (a 1024 px story must not
+    hold gigabytes of frames)."""
+
+    def __init__(self, max_items: int, max_bytes: int):
+        self.max_items, self.max_bytes = max_items, max_bytes
+        self._items: OrderedDict = OrderedDict()
+        self._bytes = 0
+        self._lock = threading.Lock()
+
+    def get(self, key):
+        with self._lock:
+            frame = self._items.get(key)
+            if frame is not None:
+                self._items.move_to_end(key)
+            return frame
+
+    def put(self, key, frame: np.ndarray) -> None:
+        frame.setflags(write=False)
+        with self._lock:
+            old = self._items.pop(key, None)
+            self._bytes += frame.nbytes - (old.nbytes if old is not None else 0)
+            self._items[key] = frame
+            while len(self._items) > 1 and (len(self._items) > self.max_items
+                                            or self._bytes > self.max_bytes):
+                self._bytes -= self._items.popitem(last=False)[1].nbytes
+
+    def __len__(self) -> int:
+        return len(self._items)
+
+
 class BaseGenerator:
-    """Scales the character to the output size once; subclasses implement `_render(state)`."""
+    """Scales the character to the output size once; subclasses implement `_render(state)`
+    (RGB) and may implement `_render_yuv(state)` (I420 without the RGB frame, for H.264)."""
 
     name = "base"
     cache_size = 256
+    cache_bytes = 96 << 20   # per cache (RGB, I420): most repeats are within a few dozen frames
 
     def __init__(self, character, size: int):
         self.character = character
@@ -56,42 +94,52 @@ class BaseGenerator:
         self.features = character.features.transformed(lambda p: p * np.array([sx, sy]))
         self.features.size = (w, h)
         self.in_mouth = character.in_mouth_image
-        self._cache: OrderedDict = OrderedDict()
+        self._cache = FrameCache(self.cache_size, self.cache_bytes)
+        self._yuv = FrameCache(self.cache_size, self.cache_bytes)
         self._targets: OrderedDict = OrderedDict()
-        self._yuv: dict = {}
         self._lock = threading.Lock()
+        # hits: frames (RGB or I420) given from a cache; misses: frames drawn (a warp each)
         self.hits = self.misses = 0
+
+    def _count(self, hit: bool) -> None:
+        with self._lock:
+            if hit:
+                self.hits += 1
+            else:
+                self.misses += 1
 
     def render(self, state: FaceState) -> np.ndarray:
         """The frame (h, w, 3) uint8 RGB; callers must not modify it (it may be cached)."""
         key = state_key(state)
-        with self._lock:
-            frame = self._cache.get(key)
-            if frame is not None:
-                self._cache.move_to_end(key)
-                self.hits += 1
-                return frame
+        frame = self._cache.get(key)
+        if frame is not None:
+            self._count(True)
+            return frame
         frame = self._render(snapped(state))
-        frame.setflags(write=False)
-        with self._lock:
-            self.misses += 1
-            self._cache[key] = frame
-            if len(self._cache) > self.cache_size:
-                self._cache.popitem(last=False)
+        self._count(False)
+        self._cache.put(key, frame)
         return frame
 
     def render_yuv(self, state: FaceState) -> np.ndarray:
-        """The frame as I420 (BT.601, what H.264 takes), converted once per distinct frame."""
+        """The frame as I420 (BT.601, what H.264 takes): equal to converting `render(state)`,
+        made once per distinct frame, from the RGB frame when that is cached already."""
         key = state_key(state)
-        with self._lock:
-            yuv = self._yuv.get(key)
-        if yuv is None:
-            yuv = cv2.cvtColor(np.ascontiguousarray(self.render(state)), cv2.COLOR_RGB2YUV_I420)
-            with self._lock:
-                self._yuv[key] = yuv
-                if len(self._yuv) > self.cache_size:
-                    self._yuv.pop(next(iter(self._yuv)))
+        yuv = self._yuv.get(key)
+        if yuv is not None:
+            self._count(True)
+            return yuv
+        rgb = self._cache.get(key)
+        if rgb is not None:
+            yuv = to_i420(rgb)
+            self._count(True)
+        else:
+            yuv = self._render_yuv(snapped(state))
+            self._count(False)
+        self._yuv.put(key, yuv)
         return yuv
+
+    def _render_yuv(self, state: FaceState) -> np.ndarray:
+        return to_i420(self._render(state))
 
     def target_features(self, state: FaceState) -> FaceFeatures:
         """The frame's features in output pixels (cached like the frames; do not modify)."""

@@ -26,3 +26,6 @@ class FixGenerator(BaseGenerator):
 
     def _render(self, state: FaceState) -> np.ndarray:
         return self.model.render(self.target_features(state))
+
+    def _render_yuv(self, state: FaceState) -> np.ndarray:
+        return self.model.render_yuv(self.target_features(state))

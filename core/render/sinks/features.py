@@ -9,6 +9,8 @@ from core.render.sinks.filesink import AtomicFileSink
 
 
 class FeaturesJsonlSink(AtomicFileSink):
+    needs_rgb = False  # it writes the generator's target features, not pixels
+
     def __init__(self, path: str | Path, generator):
         super().__init__(path)
         self.generator = generator

@@ -17,11 +17,14 @@ from core.speech.blocks import frame_rate
 
 class Mp4Sink(AtomicFileSink):
     wants_yuv = True  # the mixer converts frames to I420 on its workers, off this thread
+    needs_rgb = False  # ... and then need not make the RGB frame at all
+
     def __init__(self, path: str | Path, *, preset: str = "ultrafast", crf: int = 20,
                  audio_bitrate: int = 96000):
         super().__init__(path)
         self.preset, self.crf, self.audio_bitrate = preset, crf, audio_bitrate
         self.container = None
+        self._last = (None, None)   # the last I420 array given and its VideoFrame
 
     def open(self, width: int, height: int, fps, sample_rate: int) -> None:
         import av  # noqa: PLC0415 - FFmpeg loads only when a video is written
@@ -44,8 +47,11 @@ class Mp4Sink(AtomicFileSink):
 
     def write(self, frame: MixedFrame) -> None:
         av = self._av
-        if frame.yuv is not None:
+        if frame.yuv is not None and frame.yuv is self._last[0]:
+            vf = self._last[1]  # a repeated (cached) frame: x264 copied the picture already
+        elif frame.yuv is not None:
             vf = av.VideoFrame.from_ndarray(frame.yuv, format="yuv420p")
+            self._last = (frame.yuv, vf)
         else:
             vf = av.VideoFrame.from_ndarray(np.ascontiguousarray(frame.image), format="rgb24")
         vf.pts = frame.index

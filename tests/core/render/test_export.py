@@ -104,12 +104,14 @@ def test_failing_generator_leaves_nothing(assets, demo, tmp_path, monkeypatch):
     from core.render.generators.base import BaseGenerator
     calls = []
 
-    def boom(self, state):
+    def boom(self, state, shape=None):
         calls.append(1)
         if len(calls) > 3:
             raise RuntimeError("generator failed")
-        return np.zeros((self.height, self.width, 3), np.uint8)
-    monkeypatch.setattr(BaseGenerator, "render", boom)
+        return np.zeros(shape or (self.height, self.width, 3), np.uint8)
+    monkeypatch.setattr(BaseGenerator, "render", boom)  # an MP4 export takes the I420 frames
+    monkeypatch.setattr(BaseGenerator, "render_yuv",
+                        lambda self, state: boom(self, state, (self.height * 3 // 2, self.width)))
     with pytest.raises(RuntimeError):
         render_to_file(assets / "stories" / "fig3-7-static.fml", demo, tmp_path / "a.mp4", size=64,
                        workers=1)
