@@ -16,7 +16,7 @@ from core.atomic import write_text_atomic
 from core.errors import ShowFaceError
 from core.face.features import FaceFeatures
 from core.project import ftf_store
-from core.project.model import PROJECT_FILE, ModelImage, Project
+from core.project.model import PROJECT_FILE, CharacterRef, ModelImage, Project
 
 RECOVERY_FILE = ".showface-recovery.json"
 RECOVERY_FORMAT = "showface.recovery/1"
@@ -68,7 +68,23 @@ def load(folder: str | Path) -> Project:
         _load_features(project, image)
     project.ftfs, problems = ftf_store.load_library(folder / project.ftf_library)
     project.problems += problems
+    project.characters = _found_characters(folder)
+    project.stories = sorted(p.relative_to(folder).as_posix()
+                             for p in (folder / "stories").glob("*.fml") if p.is_file())
     return project
+
+
+def _found_characters(folder: Path) -> list[CharacterRef]:
+    """Every characters/NAME/character.json, named as the file says (else by its folder)."""
+    refs = []
+    for file in sorted((folder / "characters").glob("*/character.json")):
+        try:
+            name = str(json.loads(file.read_text(encoding="utf-8")).get("name") or "")
+        except (OSError, ValueError, AttributeError):
+            name = ""
+        refs.append(CharacterRef(name or file.parent.name,
+                                 file.parent.relative_to(folder).as_posix()))
+    return refs
 
 
 def _features_file(image: ModelImage) -> str:
@@ -149,7 +165,23 @@ def salvage(folder: str | Path, error: ShowFaceError | None = None) -> Project:
             project.image_set(set_dir.name, create=True).images.append(image)
     project.ftfs, problems = ftf_store.load_library(folder / project.ftf_library)
     project.problems += problems
+    project.characters = _found_characters(folder)
+    project.stories = sorted(p.relative_to(folder).as_posix()
+                             for p in (folder / "stories").glob("*.fml") if p.is_file())
     return project
+
+
+def _found_characters(folder: Path) -> list[CharacterRef]:
+    """Every characters/NAME/character.json, named as the file says (else by its folder)."""
+    refs = []
+    for file in sorted((folder / "characters").glob("*/character.json")):
+        try:
+            name = str(json.loads(file.read_text(encoding="utf-8")).get("name") or "")
+        except (OSError, ValueError, AttributeError):
+            name = ""
+        refs.append(CharacterRef(name or file.parent.name,
+                                 file.parent.relative_to(folder).as_posix()))
+    return refs
 
 
 # --- recovery ------------------------------------------------------------------------------

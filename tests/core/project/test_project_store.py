@@ -206,3 +206,18 @@ def test_character_from_a_marked_photo_loads_as_a_character(project):
     stack.push(AddImage(project, "blank", blank))
     with pytest.raises(ShowFaceError):
         export_character(project, "blank", "x")  # nothing marked on it yet
+
+
+def test_salvage_finds_the_characters_and_stories_in_the_folder(tmp_path):
+    from core.project.demo import make_demo_project
+    demo = make_demo_project(tmp_path / "demo")
+    assert demo.characters, "the demo project has a character"
+    (demo.folder / "stories").mkdir(exist_ok=True)
+    (demo.folder / "stories" / "hello.fml").write_text("<fml><story/></fml>", "utf-8")
+    (demo.folder / "project.json").write_text("{not json", "utf-8")
+    with pytest.raises(ShowFaceError) as err:
+        store.load(demo.folder)
+    rebuilt = store.salvage(demo.folder, err.value)
+    assert [(c.name, c.folder) for c in rebuilt.characters] == [
+        (c.name, c.folder) for c in demo.characters]
+    assert "stories/hello.fml" in rebuilt.stories
