@@ -130,10 +130,29 @@ class StoryPanels:
         except (ShowFaceError, OSError) as exc:
             self.window.show_error(exc, "Cannot save the story")
 
-    def ask_save_as(self) -> None:
+    def suggested_story_path(self) -> Path | None:
+        """Where "Save story as" starts: the story's own file, else a new name in the project's
+        stories folder (made now: a file dialog given a missing folder opens the current one)."""
+        if self.session.path is not None:
+            return self.session.path
         folder = self.window.project.folder
-        start = str(folder / "stories" / "story.fml") if folder else ""
-        path, _ = QFileDialog.getSaveFileName(self.window, "Save the story", start, "FML stories (*.fml)")
+        if folder is None:
+            return None
+        stories = Path(folder) / "stories"
+        try:
+            stories.mkdir(parents=True, exist_ok=True)
+        except OSError:
+            return None
+        path, n = stories / "story.fml", 1
+        while path.exists():
+            n += 1
+            path = stories / f"story-{n}.fml"
+        return path
+
+    def ask_save_as(self) -> None:
+        start = self.suggested_story_path()
+        path, _ = QFileDialog.getSaveFileName(self.window, "Save the story", str(start or ""),
+                                              "FML stories (*.fml)")
         if path:
             self.save_as(path)
 

@@ -8,7 +8,7 @@ import hashlib
 from PySide6.QtCore import Qt
 from PySide6.QtGui import QCursor
 from PySide6.QtWidgets import (QCheckBox, QComboBox, QGridLayout, QHBoxLayout, QLabel, QMenu,
-                               QPushButton, QScrollArea, QSlider, QSplitter, QVBoxLayout, QWidget)
+                               QPushButton, QScrollArea, QSizePolicy, QSlider, QSplitter, QVBoxLayout, QWidget)
 
 from core.errors import ShowFaceError
 from core.project.commands import PutFtf
@@ -63,9 +63,15 @@ class FtfTester(QWidget):
             box = QWidget()
             col = QVBoxLayout(box)
             col.setContentsMargins(0, 0, 0, 0)
+            # a long caption wraps: unwrapped, its width squeezed the other photo to a sliver
+            caption.setWordWrap(True)
+            caption.setMinimumWidth(80)
+            caption.setSizePolicy(QSizePolicy.Policy.Ignored, QSizePolicy.Policy.Preferred)
             col.addWidget(caption)
             col.addWidget(view, 1)
             views.addWidget(box)
+        for index in (0, 1):
+            views.setStretchFactor(index, 1)
         views.setSizes([600, 600])
         views.setChildrenCollapsible(False)
         layout = QHBoxLayout(self)

@@ -3,6 +3,7 @@ dock (a drag started on the timeline lands where it was started)."""
 from __future__ import annotations
 
 import re
+from pathlib import Path
 
 from PySide6.QtCore import QPoint
 from PySide6.QtWidgets import QApplication
@@ -74,3 +75,38 @@ def test_the_window_fits_a_1366_screen(qtbot, window, tmp_path):
         assert inside.contains(top_left) and inside.contains(
             top_left + QPoint(w.width() - 1, w.height() - 1)), w
     assert "6." in preview.time_label.text()               # 0.00 / 6.xx s: the total shows
+
+
+def test_save_story_starts_in_the_projects_stories_folder(qtbot, window, monkeypatch):
+    from PySide6.QtWidgets import QFileDialog
+    asked = []
+    monkeypatch.setattr(QFileDialog, "getSaveFileName",
+                        staticmethod(lambda *a, **k: (asked.append(a[2]), ("", ""))[1]))
+    window.story.new_story()
+    window.story.save_story()                   # no file yet: asks where
+    start = Path(asked[-1])
+    assert start.parent == window.project.folder / "stories" and start.parent.is_dir()
+    assert start.suffix == ".fml" and not start.exists()
+
+
+def test_ftf_tester_shows_the_transformed_photo_at_half_the_width(qtbot, window, tmp_path):
+    from core.project.demo import make_demo_project
+    make_demo_project(tmp_path / "demo")
+    assert window.open_project(tmp_path / "demo")
+    shown(qtbot, window, 1366, 768)
+    window.tabs.setCurrentWidget(window.tester)
+    for _ in range(3):
+        QApplication.processEvents()
+    tester = window.tester
+    result, target = tester.result_view.width(), tester.target_view.width()
+    assert result > 150 and abs(result - target) <= 0.2 * (result + target)
+
+
+def test_rebuilt_project_lists_its_characters(qtbot, window, tmp_path):
+    from core.project.demo import make_demo_project
+    make_demo_project(tmp_path / "demo")
+    (tmp_path / "demo" / "project.json").write_text("garbage", "utf-8")
+    window.ask_salvage = lambda _error: True
+    assert window.open_project(tmp_path / "demo")
+    assert "demo" in window.images_panel.characters_label.text()
+    assert "none yet" not in window.images_panel.characters_label.text()
