@@ -10,6 +10,7 @@ the primary one).
 """
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import cv2
@@ -184,3 +185,190 @@ def enhance_hidden_side(warped: np.ndarray, map_x: np.ndarray, map_y: np.ndarray
     mask = stretch_mask(map_x, map_y, threshold)[..., None]
     out = warped.astype(np.float32) * (1 - mask) + second.astype(np.float32) * mask
     return np.clip(out + 0.5, 0, 255).astype(warped.dtype), mask[..., 0]
+
+
+# --- a base photo whose lips are already apart: split its mouth, do not stretch it ----------
+# The mouth's inside between the inner lip lines is not one region. The upper teeth hang from
+# the upper jaw and stay under the upper lip; the lower teeth, tongue and lower lip go with the
+# jaw. So the warp maps the top `upper` fraction of the base opening rigidly with the upper inner
+# lip and the rest with the lower one: a wider target opening leaves a band between them (newly
+# appeared: filled from the in-mouth image); a narrower one lets the lips cover the teeth.
+MIN_BASE_OPENING = 2.0  # px at the middle: below this the base mouth counts as closed
+_SPLIT_DEFAULT = 0.6    # when the opening shows no clear bright (teeth) band
+_CAVITY_FROM = 0.32     # the in-mouth image's rows below its upper teeth (cavity, tongue, lower teeth)
+
+
+@dataclass(frozen=True)
+class MouthSplit:
+    """The base photo's open mouth: inner lip lines (sorted by x) and the fraction of the opening,
+    from the upper inner lip down, that belongs to the upper jaw (its upper teeth)."""
+
+    upper_line: np.ndarray
+    lower_line: np.ndarray
+    upper: float
+    lip_top: np.ndarray | None = None     # HighLipTop, LowLipBottom (sorted), when marked
+    lip_bottom: np.ndarray | None = None
+
+
+def _sorted_line(points: np.ndarray) -> np.ndarray:
+    return points[np.argsort(points[:, 0], kind="stable")].astype(np.float64)
+
+
+def mouth_split(image: np.ndarray, features: FaceFeatures) -> MouthSplit | None:
+    """The split of an open base mouth, or None (closed, or no inner lip lines).
+
+    The upper fraction ends where the bright band under the upper lip (the upper teeth) does:
+    the mean brightness across the middle of the mouth, sampled between the inner lips."""
+    L = features.lines
+    if "HighLipBottom" not in L or "LowLipTop" not in L:
+        return None
+    top, bottom = _sorted_line(L["HighLipBottom"].points), _sorted_line(L["LowLipTop"].points)
+    lo, hi = max(top[0, 0], bottom[0, 0]), min(top[-1, 0], bottom[-1, 0])
+    if hi - lo < 4:
+        return None
+    x = np.linspace(lo + 0.25 * (hi - lo), hi - 0.25 * (hi - lo), 9)
+    yt, yb = np.interp(x, top[:, 0], top[:, 1]), np.interp(x, bottom[:, 0], bottom[:, 1])
+    if float(np.median(yb - yt)) < MIN_BASE_OPENING:
+        return None
+    luma = cv2.cvtColor(np.ascontiguousarray(image), cv2.COLOR_RGB2GRAY) if image.ndim == 3 \
+        else np.asarray(image)
+    t = (np.arange(16) + 0.5) / 16
+    ys = yt[None, :] + t[:, None] * (yb - yt)[None, :]
+    prof = cv2.remap(luma.astype(np.float32), np.broadcast_to(x, ys.shape).astype(np.float32),
+                     ys.astype(np.float32), cv2.INTER_LINEAR).mean(axis=1)
+    upper = _SPLIT_DEFAULT
+    if float(prof.max() - prof.min()) > 20:
+        peak = int(np.argmax(prof))
+        bright = prof >= (prof.max() + prof.min()) / 2
+        end = peak
+        while end + 1 < len(prof) and bright[end + 1]:
+            end += 1
+        upper = float(np.clip((end + 1) / len(prof), 0.35, 0.9))
+    outer = [_sorted_line(L[n].points) if n in L else None for n in ("HighLipTop", "LowLipBottom")]
+    return MouthSplit(top, bottom, upper, *outer)
+
+
+def split_mouth_map(split: MouthSplit, target: FaceFeatures, map_x: np.ndarray,
+                    map_y: np.ndarray) -> np.ndarray | None:
+    """Remap the target's mouth opening in place (map_y, full resolution): its top follows the
+    upper inner lip rigidly, its bottom the lower one, each keeping the base's pixel heights.
+    Returns the newly appeared band between them (MouthGap), or None where the target opening is no taller than the base's (the lips cover the rest)."""
+    L = target.lines
+    if "HighLipBottom" not in L or "LowLipTop" not in L:
+        return None
+    top, bottom = _sorted_line(L["HighLipBottom"].points), _sorted_line(L["LowLipTop"].points)
+    lo, hi = max(top[0, 0], bottom[0, 0]), min(top[-1, 0], bottom[-1, 0])
+    h, w = map_y.shape
+    # the lips too, at full resolution: the coarse grid cannot keep a 3-px lip free of teeth
+    lip_t = _sorted_line(L["HighLipTop"].points) if split.lip_top is not None \
+        and "HighLipTop" in L else None
+    lip_b = _sorted_line(L["LowLipBottom"].points) if split.lip_bottom is not None \
+        and "LowLipBottom" in L else None
+    ext = [a for a in (top, bottom, lip_t, lip_b) if a is not None]
+    x0, x1 = int(np.clip(np.ceil(lo), 0, w)), int(np.clip(np.floor(hi) + 1, 0, w))
+    y0 = int(np.clip(np.floor(min(a[:, 1].min() for a in ext)), 0, h))
+    y1 = int(np.clip(np.ceil(max(a[:, 1].max() for a in ext)) + 1, 0, h))
+    if x1 <= x0 or y1 <= y0:
+        return None
+    X = np.arange(x0, x1, dtype=np.float64)
+    Y = np.arange(y0, y1, dtype=np.float64)[:, None]
+    yt = np.interp(X, top[:, 0], top[:, 1])[None, :]
+    yb = np.interp(X, bottom[:, 0], bottom[:, 1])[None, :]
+    inside = (Y >= yt) & (Y <= yb)
+    if not inside.any():
+        return None
+    sx = map_x[y0:y1, x0:x1].astype(np.float64)
+    up, low = split.upper_line, split.lower_line
+    ub, lb = np.interp(sx, up[:, 0], up[:, 1]), np.interp(sx, low[:, 0], low[:, 1])
+    base_h = np.maximum(lb - ub, 0.0)
+    shown = np.minimum(yb - yt, base_h)  # taller than the base: a gap; shorter: lips cover
+    upper_end = yt + split.upper * shown
+    lower_start = yb - (1 - split.upper) * shown
+    sy = np.where(Y <= upper_end, ub + (Y - yt),
+                  np.where(Y > lower_start, lb - (yb - Y), ub + split.upper * base_h))
+    block = map_y[y0:y1, x0:x1]
+    new = np.where(inside, sy, block)
+    for line, inner, base_outer, base_inner, upper_lip in (
+            (lip_t, yt, split.lip_top, ub, True), (lip_b, yb, split.lip_bottom, lb, False)):
+        if line is None:
+            continue
+        yo = np.interp(X, line[:, 0], line[:, 1])[None, :]
+        a, b = (yo, inner) if upper_lip else (inner, yo)
+        lip = (Y >= a) & (Y <= b) & (b - a > 0.5) & ~inside
+        bo = np.interp(sx, base_outer[:, 0], base_outer[:, 1])
+        ba, bb = (bo, base_inner) if upper_lip else (base_inner, bo)
+        f = (Y - a) / np.maximum(b - a, 1e-6)
+        new = np.where(lip, ba + f * (bb - ba), new)
+    block[...] = new.astype(map_y.dtype)
+    gap = inside & (Y > upper_end) & (Y < lower_start)
+    if not gap.any():
+        return None
+    return MouthGap(x0, y0, gap.astype(np.float32), np.broadcast_to(upper_end, gap.shape))
+
+
+@dataclass(frozen=True)
+class MouthGap:
+    """The newly appeared band of an opening mouth: its mask in the box at (x0, y0) and, per
+    pixel, the band's top (the upper teeth's lower edge) in image rows."""
+
+    x0: int
+    y0: int
+    mask: np.ndarray
+    top: np.ndarray
+
+
+def fill_mouth_gap(warped: np.ndarray, target: FaceFeatures, gap: "MouthGap",
+                   mouth_image: np.ndarray | None = None, match_light: bool | None = None
+                   ) -> np.ndarray:
+    """Paint the newly appeared band `gap` (a mask from split_mouth_map) of an opening mouth
+    with the in-mouth image's inside below its upper teeth (dark cavity, tongue, lower teeth),
+    scaled to the mouth's width, its top at the band's top, lit like the lips around it."""
+    out = np.array(warped, copy=True)
+    polygon = mouth_interior(target)
+    if polygon is None:
+        return out
+    src = load_inmouth() if mouth_image is None else np.asarray(mouth_image)
+    if src.ndim != 3 or src.shape[2] != 3:
+        raise ShowFaceError(f"the in-mouth image must be H×W×3 RGB, got shape {src.shape}")
+    if match_light is None:
+        match_light = mouth_image is None
+    sh, sw = src.shape[:2]
+    left, right = polygon[0], polygon[len(polygon) // 2 - 1]
+    scale = max(float(right[0] - left[0]), 2.0) / sw
+    # pad the mask a pixel for the soft edge, then sample the in-mouth image per pixel: columns
+    # across the mouth, rows down from the band's top (its cavity first, lower teeth last)
+    mask = np.pad(gap.mask, 1)
+    top = np.pad(gap.top, 1, mode="edge")
+    bh, bw = mask.shape
+    x0, y0 = gap.x0 - 1, gap.y0 - 1
+    X = np.arange(x0, x0 + bw, dtype=np.float32)[None, :]
+    Y = np.arange(y0, y0 + bh, dtype=np.float32)[:, None]
+    map_x = np.broadcast_to((X - left[0]) / scale, (bh, bw)).astype(np.float32)
+    map_y = (_CAVITY_FROM * sh + (Y - top) / scale).astype(np.float32)
+    inside = cv2.remap(src, map_x, map_y, cv2.INTER_LINEAR,
+                       borderMode=cv2.BORDER_REPLICATE).astype(np.float32)
+    if match_light:
+        inside *= _light_factor(out, polygon)
+    h, w = out.shape[:2]
+    cx0, cy0, cx1, cy1 = max(x0, 0), max(y0, 0), min(x0 + bw, w), min(y0 + bh, h)
+    sl = (slice(cy0 - y0, cy1 - y0), slice(cx0 - x0, cx1 - x0))
+    alpha = cv2.GaussianBlur(mask, (0, 0), 0.6)[sl][..., None]
+    box = out[cy0:cy1, cx0:cx1].astype(np.float32)
+    box = box * (1 - alpha) + inside[sl] * alpha
+    out[cy0:cy1, cx0:cx1] = np.clip(box + 0.5, 0, 255).astype(out.dtype)
+    return out
+
+
+def _light_factor(image: np.ndarray, polygon: np.ndarray) -> float:
+    """How much brighter or darker than the generic image's reference the lips around the
+    mouth opening are (half-way in log, as fill_mouth does)."""
+    h, w = image.shape[:2]
+    lo = np.floor(polygon.min(0) - 5).astype(int).clip(0, [w - 1, h - 1])
+    hi = np.ceil(polygon.max(0) + 5).astype(int).clip(0, [w - 1, h - 1])
+    box = image[lo[1]:hi[1] + 1, lo[0]:hi[0] + 1].astype(np.float32)
+    ring = mouth_mask(box.shape[:2], polygon - lo, 0)
+    around = cv2.dilate(ring, np.ones((7, 7), np.uint8)) - ring
+    if around.sum() <= 0 or box.ndim != 3:
+        return 1.0
+    skin = float(_luma((box * around[..., None]).sum((0, 1)) / around.sum()))
+    return float(np.clip(np.sqrt(skin / _GENERIC_SKIN_REFERENCE), 0.5, 1.2))

@@ -26,6 +26,7 @@ from scipy.sparse.linalg import splu
 
 from core.errors import ShowFaceError
 from core.face.features import LINE_NAMES, POINT_NAMES, FaceFeatures
+from core.face.newareas import fill_mouth_gap, mouth_split, split_mouth_map
 from core.face.regions import (HEAD_RAYS, PATCH_FEATURES, PATCH_NAMES, TargetGuard, closest_on_line,
                                face_frame, face_levels, island_weights, islands, patch_labels,
                                ray_hit)
@@ -251,7 +252,8 @@ def bilinear(field: np.ndarray, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
 class FixWarper:
     """Warps one base image to any target features of the same structure."""
 
-    def __init__(self, image: np.ndarray, features: FaceFeatures, grid_step: int = 8):
+    def __init__(self, image: np.ndarray, features: FaceFeatures, grid_step: int = 8,
+                 mouth_image: np.ndarray | None = None):
         image = np.asarray(image)
         if image.ndim not in (2, 3) or image.shape[0] < 2 or image.shape[1] < 2:
             raise ShowFaceError(f"the base image must be H×W or H×W×3, got shape {image.shape}")
@@ -278,6 +280,9 @@ class FixWarper:
         # coarse index of a pixel position: (x + 0.5)/s - 0.5 + 1
         self._to_index = (np.float32(1.0 / s), np.float32(0.5 / s + 0.5))
         self._index_nodes = self._nodes * self._to_index[0] + self._to_index[1]
+        # lips already apart in the base: its mouth's inside is split, not stretched
+        self.mouth = mouth_split(self.image, features)
+        self.mouth_image = mouth_image
 
     def forward_field(self, target: FaceFeatures, d: np.ndarray | None = None) -> np.ndarray:
         """Base-side coarse displacement F (gh, gw, 2): where each base point goes."""
@@ -339,22 +344,32 @@ class FixWarper:
             B = B + (self._K @ (want - got)).reshape(B.shape)
         return untangle(B, self.grid_step)
 
-    def _full_map(self, target: FaceFeatures) -> np.ndarray:
+    def _maps(self, target: FaceFeatures) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+        """(map_x, map_y, gap): the backward map at full resolution, and the mask of the newly
+        appeared band of an opening mouth that the base already showed open (None: none)."""
         absolute = self._nodes + self.coarse_backward(target)
         gh, gw = self.grid_shape
         s = self.grid_step
         full = cv2.resize(absolute, (gw * s, gh * s), interpolation=cv2.INTER_LINEAR)
         w, h = self.size
-        return full[s:s + h, s:s + w]
+        mx = np.ascontiguousarray(full[s:s + h, s:s + w, 0])
+        my = np.ascontiguousarray(full[s:s + h, s:s + w, 1])
+        gap = None if self.mouth is None else split_mouth_map(self.mouth, target, mx, my)
+        return mx, my, gap
 
     def backward_map(self, target: FaceFeatures) -> tuple[np.ndarray, np.ndarray]:
         """(map_x, map_y) float32: the base pixel each destination pixel samples."""
-        m = self._full_map(target)
-        return np.ascontiguousarray(m[..., 0]), np.ascontiguousarray(m[..., 1])
+        mx, my, _ = self._maps(target)
+        return mx, my
 
     def warp(self, target: FaceFeatures) -> np.ndarray:
-        return cv2.remap(self.image, self._full_map(target), None, cv2.INTER_LINEAR,
-                         borderMode=cv2.BORDER_REPLICATE)
+        """The warped base; a mouth that opens wider than the base's gets its newly appeared
+        band between the upper teeth and the lower lip from the in-mouth image."""
+        mx, my, gap = self._maps(target)
+        out = cv2.remap(self.image, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        if gap is not None:
+            out = fill_mouth_gap(out, target, gap, self.mouth_image)
+        return out
 
     def render(self, target: FaceFeatures, *, fill: bool = True,
                mouth_image: np.ndarray | None = None, openness: float | None = None,
@@ -365,12 +380,16 @@ class FixWarper:
         amount) in `textures` applied."""
         from core.face.newareas import enhance_hidden_side, fill_mouth
 
-        full = self._full_map(target)
-        out = cv2.remap(self.image, full, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        mx, my, gap = self._maps(target)
+        out = cv2.remap(self.image, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
         if enhance is not None:
-            out, _ = enhance_hidden_side(out, np.ascontiguousarray(full[..., 0]),
-                                         np.ascontiguousarray(full[..., 1]), target, enhance)
-        if fill:
+            out, _ = enhance_hidden_side(out, mx, my, target, enhance)
+        mouth_image = self.mouth_image if mouth_image is None else mouth_image
+        if fill and self.mouth is not None and openness is None:
+            # the base shows its own mouth: only the band that opens is new
+            if gap is not None:
+                out = fill_mouth_gap(out, target, gap, mouth_image)
+        elif fill:
             out = fill_mouth(out, target, mouth_image, openness)
         for change, amount in textures:
             out = change.apply(out, target, amount)
