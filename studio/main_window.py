@@ -83,7 +83,7 @@ class MainWindow(QMainWindow):
         if avail is None or avail.width() < 200:
             self.resize(1400, 880)
             return
-        self.resize(min(1680, avail.width()), min(1000, avail.height() - 30))
+        self.resize(min(1800, avail.width()), min(1040, avail.height() - 30))
 
     # --- API for panels -------------------------------------------------------------------
     def push(self, command: Command) -> None:

@@ -69,7 +69,7 @@ class StoryPanels:
         window.resizeDocks([window.images_dock], [max(250, window.width() // 6)],
                            Qt.Orientation.Horizontal)
         if window.height() >= 900:
-            window.resizeDocks([self.preview_dock, self.properties_dock], [3, 2],
+            window.resizeDocks([self.preview_dock, self.properties_dock], [2, 1],
                                Qt.Orientation.Vertical)
 
     def edit_properties(self, block) -> None:

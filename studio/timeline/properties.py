@@ -79,6 +79,7 @@ class PropertiesPanel(QWidget):
         return next((x for x in (*lay.blocks, *lay.groups, *lay.sections) if x.node is node), None)
 
     def show_item(self, item) -> None:
+        self.node = None
         self._title(item)
         self.error.clear()
         self._fill()

@@ -54,6 +54,8 @@ def test_properties_title_follows_a_drag(qtbot, window):
     assert moved.start_ms > start + 300
     a, b = map(float, re.search(r"([\d.]+)–([\d.]+) s", panels.properties.title.text()).groups())
     assert (a, b) == (round(moved.start_ms / 1000, 2), round(moved.end_ms / 1000, 2))
+    session.select(None)
+    assert "Select a block" in panels.properties.title.text()
 
 
 def test_the_window_fits_a_1366_screen(qtbot, window, tmp_path):
