@@ -59,12 +59,19 @@ def generic_inmouth_image(width: int = 240, height: int = 120, seed: int = 3) ->
     return np.clip(img, 0, 255).astype(np.uint8)
 
 
+_GENERIC_CACHE: dict = {}
+
+
 def load_inmouth(path: str | Path | None = None) -> np.ndarray:
     """An in-mouth image as RGB uint8: `path`, else the generic one (drawn if missing)."""
     if path is None:
         if not GENERIC_INMOUTH.exists():
             return generic_inmouth_image()
-        path = GENERIC_INMOUTH
+        # read once per file version: a video frame must not pay for a PNG decode
+        stamp = GENERIC_INMOUTH.stat().st_mtime_ns
+        if _GENERIC_CACHE.get("stamp") != stamp:
+            _GENERIC_CACHE.update(stamp=stamp, image=load_inmouth(GENERIC_INMOUTH))
+        return _GENERIC_CACHE["image"]
     bgr = cv2.imread(str(path), cv2.IMREAD_COLOR)
     if bgr is None:
         raise ShowFaceError("cannot read the in-mouth image", file=path,
@@ -195,7 +202,9 @@ def enhance_hidden_side(warped: np.ndarray, map_x: np.ndarray, map_y: np.ndarray
 # appeared: filled from the in-mouth image); a narrower one lets the lips cover the teeth.
 MIN_BASE_OPENING = 2.0  # px at the middle: below this the base mouth counts as closed
 _SPLIT_DEFAULT = 0.6    # when the opening shows no clear bright (teeth) band
-_CAVITY_FROM = 0.32     # the in-mouth image's rows below its upper teeth (cavity, tongue, lower teeth)
+# the in-mouth image's rows shown in the band: below its upper teeth (cavity) to above its lower
+# teeth (the tongue's top), squeezed into the band, so even a narrow one gets the tongue's hint
+_CAVITY_FROM, _CAVITY_TO = 0.32, 0.84
 
 
 @dataclass(frozen=True)
@@ -237,13 +246,14 @@ def mouth_split(image: np.ndarray, features: FaceFeatures) -> MouthSplit | None:
     prof = cv2.remap(luma.astype(np.float32), np.broadcast_to(x, ys.shape).astype(np.float32),
                      ys.astype(np.float32), cv2.INTER_LINEAR).mean(axis=1)
     upper = _SPLIT_DEFAULT
-    if float(prof.max() - prof.min()) > 20:
-        peak = int(np.argmax(prof))
-        bright = prof >= (prof.max() + prof.min()) / 2
-        end = peak
-        while end + 1 < len(prof) and bright[end + 1]:
-            end += 1
-        upper = float(np.clip((end + 1) / len(prof), 0.35, 0.9))
+    peak = int(np.argmax(prof))
+    below = float(prof[peak:].min())
+    if float(prof[peak] - below) > 20:
+        # the teeth end where the brightness falls half-way from them to what lies below
+        half = (float(prof[peak]) + below) / 2
+        end = peak + int(np.argmax(prof[peak:] < half))
+        f = (prof[end - 1] - half) / max(float(prof[end - 1] - prof[end]), 1e-6)
+        upper = float(np.clip(t[end - 1] + f * (t[1] - t[0]), 0.35, 0.85))
     outer = [_sorted_line(L[n].points) if n in L else None for n in ("HighLipTop", "LowLipBottom")]
     return MouthSplit(top, bottom, upper, *outer)
 
@@ -300,10 +310,13 @@ def split_mouth_map(split: MouthSplit, target: FaceFeatures, map_x: np.ndarray,
         f = (Y - a) / np.maximum(b - a, 1e-6)
         new = np.where(lip, ba + f * (bb - ba), new)
     block[...] = new.astype(map_y.dtype)
-    gap = inside & (Y > upper_end) & (Y < lower_start)
-    if not gap.any():
+    # the band's coverage, anti-aliased: a pixel row is a unit interval around Y
+    cover = np.clip(np.minimum(Y + 0.5, lower_start) - np.maximum(Y - 0.5, upper_end), 0, 1)
+    cover = np.where(inside | (cover > 0), cover, 0.0)
+    if float(cover.max()) < 0.05:
         return None
-    return MouthGap(x0, y0, gap.astype(np.float32), np.broadcast_to(upper_end, gap.shape))
+    return MouthGap(x0, y0, cover.astype(np.float32), np.broadcast_to(upper_end, cover.shape),
+                    np.broadcast_to(lower_start, cover.shape))
 
 
 @dataclass(frozen=True)
@@ -313,8 +326,9 @@ class MouthGap:
 
     x0: int
     y0: int
-    mask: np.ndarray
+    mask: np.ndarray    # coverage 0..1 (anti-aliased at the band's edges)
     top: np.ndarray
+    bottom: np.ndarray  # the lower lip's (or lower teeth's) upper edge
 
 
 def fill_mouth_gap(warped: np.ndarray, target: FaceFeatures, gap: "MouthGap",
@@ -339,12 +353,14 @@ def fill_mouth_gap(warped: np.ndarray, target: FaceFeatures, gap: "MouthGap",
     # across the mouth, rows down from the band's top (its cavity first, lower teeth last)
     mask = np.pad(gap.mask, 1)
     top = np.pad(gap.top, 1, mode="edge")
+    depth = np.maximum(np.pad(gap.bottom, 1, mode="edge") - top, 1.0)
     bh, bw = mask.shape
     x0, y0 = gap.x0 - 1, gap.y0 - 1
     X = np.arange(x0, x0 + bw, dtype=np.float32)[None, :]
     Y = np.arange(y0, y0 + bh, dtype=np.float32)[:, None]
     map_x = np.broadcast_to((X - left[0]) / scale, (bh, bw)).astype(np.float32)
-    map_y = (_CAVITY_FROM * sh + (Y - top) / scale).astype(np.float32)
+    rows = (_CAVITY_TO - _CAVITY_FROM) * sh
+    map_y = (_CAVITY_FROM * sh + np.clip((Y - top) / depth, 0, 1) * rows).astype(np.float32)
     inside = cv2.remap(src, map_x, map_y, cv2.INTER_LINEAR,
                        borderMode=cv2.BORDER_REPLICATE).astype(np.float32)
     if match_light:
@@ -352,7 +368,7 @@ def fill_mouth_gap(warped: np.ndarray, target: FaceFeatures, gap: "MouthGap",
     h, w = out.shape[:2]
     cx0, cy0, cx1, cy1 = max(x0, 0), max(y0, 0), min(x0 + bw, w), min(y0 + bh, h)
     sl = (slice(cy0 - y0, cy1 - y0), slice(cx0 - x0, cx1 - x0))
-    alpha = cv2.GaussianBlur(mask, (0, 0), 0.6)[sl][..., None]
+    alpha = mask[sl][..., None]
     box = out[cy0:cy1, cx0:cx1].astype(np.float32)
     box = box * (1 - alpha) + inside[sl] * alpha
     out[cy0:cy1, cx0:cx1] = np.clip(box + 0.5, 0, 255).astype(out.dtype)

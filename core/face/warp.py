@@ -344,29 +344,29 @@ class FixWarper:
             B = B + (self._K @ (want - got)).reshape(B.shape)
         return untangle(B, self.grid_step)
 
-    def _maps(self, target: FaceFeatures) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
-        """(map_x, map_y, gap): the backward map at full resolution, and the mask of the newly
-        appeared band of an opening mouth that the base already showed open (None: none)."""
+    def _maps(self, target: FaceFeatures):
+        """(map, gap): the backward map (h, w, 2) at full resolution, and the newly appeared band
+        (MouthGap) of an opening mouth that the base already showed open (None: none)."""
         absolute = self._nodes + self.coarse_backward(target)
         gh, gw = self.grid_shape
         s = self.grid_step
         full = cv2.resize(absolute, (gw * s, gh * s), interpolation=cv2.INTER_LINEAR)
         w, h = self.size
-        mx = np.ascontiguousarray(full[s:s + h, s:s + w, 0])
-        my = np.ascontiguousarray(full[s:s + h, s:s + w, 1])
-        gap = None if self.mouth is None else split_mouth_map(self.mouth, target, mx, my)
-        return mx, my, gap
+        m = full[s:s + h, s:s + w]
+        gap = None if self.mouth is None else split_mouth_map(self.mouth, target, m[..., 0],
+                                                               m[..., 1])
+        return m, gap
 
     def backward_map(self, target: FaceFeatures) -> tuple[np.ndarray, np.ndarray]:
         """(map_x, map_y) float32: the base pixel each destination pixel samples."""
-        mx, my, _ = self._maps(target)
-        return mx, my
+        m, _ = self._maps(target)
+        return np.ascontiguousarray(m[..., 0]), np.ascontiguousarray(m[..., 1])
 
     def warp(self, target: FaceFeatures) -> np.ndarray:
         """The warped base; a mouth that opens wider than the base's gets its newly appeared
         band between the upper teeth and the lower lip from the in-mouth image."""
-        mx, my, gap = self._maps(target)
-        out = cv2.remap(self.image, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        m, gap = self._maps(target)
+        out = cv2.remap(self.image, m, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
         if gap is not None:
             out = fill_mouth_gap(out, target, gap, self.mouth_image)
         return out
@@ -380,10 +380,11 @@ class FixWarper:
         amount) in `textures` applied."""
         from core.face.newareas import enhance_hidden_side, fill_mouth
 
-        mx, my, gap = self._maps(target)
-        out = cv2.remap(self.image, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        m, gap = self._maps(target)
+        out = cv2.remap(self.image, m, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
         if enhance is not None:
-            out, _ = enhance_hidden_side(out, mx, my, target, enhance)
+            out, _ = enhance_hidden_side(out, np.ascontiguousarray(m[..., 0]),
+                                         np.ascontiguousarray(m[..., 1]), target, enhance)
         mouth_image = self.mouth_image if mouth_image is None else mouth_image
         if fill and self.mouth is not None and openness is None:
             # the base shows its own mouth: only the band that opens is new
