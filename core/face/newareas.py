@@ -200,7 +200,7 @@ def enhance_hidden_side(warped: np.ndarray, map_x: np.ndarray, map_y: np.ndarray
 # jaw. So the warp maps the top `upper` fraction of the base opening rigidly with the upper inner
 # lip and the rest with the lower one: a wider target opening leaves a band between them (newly
 # appeared: filled from the in-mouth image); a narrower one lets the lips cover the teeth.
-MIN_BASE_OPENING = 2.0  # px at the middle: below this the base mouth counts as closed
+MIN_BASE_OPENING = 1.0  # px at the middle: below this the base mouth counts as closed
 _SPLIT_DEFAULT = 0.6    # when the opening shows no clear bright (teeth) band
 # the in-mouth image's rows shown in the band: below its upper teeth (cavity) to above its lower
 # teeth (the tongue's top), squeezed into the band, so even a narrow one gets the tongue's hint
