@@ -95,7 +95,8 @@ def mouth_mask(shape: tuple[int, int], polygon: np.ndarray, feather: float) -> n
 
 def fill_mouth(warped: np.ndarray, target_features: FaceFeatures,
                mouth_image: np.ndarray | None = None, openness: float | None = None,
-               match_light: bool | None = None) -> np.ndarray:
+               match_light: bool | None = None, gap: "MouthGap | None" = None,
+               copy: bool = True) -> np.ndarray:
     """Paint the open inside of the target's mouth from an in-mouth image.
 
     mouth_image: the character's own in-mouth photo (RGB, the mouth's inside filling it, teeth at
@@ -104,9 +105,15 @@ def fill_mouth(warped: np.ndarray, target_features: FaceFeatures,
     is scaled to the opening's width and turned with the mouth, its upper edge on the upper lip,
     so a little opening shows only the upper teeth. match_light (default: only for the generic
     image) scales its brightness to the face's.
+
+    gap: the newly appeared band of a mouth the base photo already showed open (from
+    split_mouth_map): only that band is painted, from the image's inside below its upper teeth.
+    copy=False paints `warped` in place.
     """
+    out = np.array(warped, copy=True) if copy else warped
+    if gap is not None:
+        return _fill_band(out, gap, mouth_image, match_light)
     polygon = mouth_interior(target_features, openness)
-    out = np.array(warped, copy=True)
     if polygon is None:
         return out
     src = load_inmouth() if mouth_image is None else np.asarray(mouth_image)
@@ -217,6 +224,7 @@ class MouthSplit:
     upper: float
     lip_top: np.ndarray | None = None     # HighLipTop, LowLipBottom (sorted), when marked
     lip_bottom: np.ndarray | None = None
+    light: float = 1.0  # the lips' light against the generic in-mouth image's (once, at the base)
 
 
 def _sorted_line(points: np.ndarray) -> np.ndarray:
@@ -255,7 +263,9 @@ def mouth_split(image: np.ndarray, features: FaceFeatures) -> MouthSplit | None:
         f = (prof[end - 1] - half) / max(float(prof[end - 1] - prof[end]), 1e-6)
         upper = float(np.clip(t[end - 1] + f * (t[1] - t[0]), 0.35, 0.85))
     outer = [_sorted_line(L[n].points) if n in L else None for n in ("HighLipTop", "LowLipBottom")]
-    return MouthSplit(top, bottom, upper, *outer)
+    polygon = mouth_interior(features)
+    light = _light_factor(image, polygon) if polygon is not None and image.ndim == 3 else 1.0
+    return MouthSplit(top, bottom, upper, *outer, light)
 
 
 def split_mouth_map(split: MouthSplit, target: FaceFeatures, map_x: np.ndarray,
@@ -316,7 +326,8 @@ def split_mouth_map(split: MouthSplit, target: FaceFeatures, map_x: np.ndarray,
     if float(cover.max()) < 0.05:
         return None
     return MouthGap(x0, y0, cover.astype(np.float32), np.broadcast_to(upper_end, cover.shape),
-                    np.broadcast_to(lower_start, cover.shape))
+                    np.broadcast_to(lower_start, cover.shape), float(lo), float(hi - lo),
+                    split.light)
 
 
 @dataclass(frozen=True)
@@ -329,49 +340,37 @@ class MouthGap:
     mask: np.ndarray    # coverage 0..1 (anti-aliased at the band's edges)
     top: np.ndarray
     bottom: np.ndarray  # the lower lip's (or lower teeth's) upper edge
+    left: float         # the opening's left end and width (x), for the in-mouth image
+    width: float
+    light: float        # the generic image's brightness factor for this face (MouthSplit)
 
 
-def fill_mouth_gap(warped: np.ndarray, target: FaceFeatures, gap: "MouthGap",
-                   mouth_image: np.ndarray | None = None, match_light: bool | None = None
-                   ) -> np.ndarray:
-    """Paint the newly appeared band `gap` (a mask from split_mouth_map) of an opening mouth
-    with the in-mouth image's inside below its upper teeth (dark cavity, tongue, lower teeth),
-    scaled to the mouth's width, its top at the band's top, lit like the lips around it."""
-    out = np.array(warped, copy=True)
-    polygon = mouth_interior(target)
-    if polygon is None:
-        return out
+def _fill_band(out: np.ndarray, gap: MouthGap, mouth_image: np.ndarray | None,
+               match_light: bool | None) -> np.ndarray:
+    """Paint the band in place: the in-mouth image's columns across the opening, its rows from
+    below its upper teeth (the cavity) to the tongue squeezed into the band's height."""
     src = load_inmouth() if mouth_image is None else np.asarray(mouth_image)
     if src.ndim != 3 or src.shape[2] != 3:
         raise ShowFaceError(f"the in-mouth image must be H×W×3 RGB, got shape {src.shape}")
     if match_light is None:
         match_light = mouth_image is None
     sh, sw = src.shape[:2]
-    left, right = polygon[0], polygon[len(polygon) // 2 - 1]
-    scale = max(float(right[0] - left[0]), 2.0) / sw
-    # pad the mask a pixel for the soft edge, then sample the in-mouth image per pixel: columns
-    # across the mouth, rows down from the band's top (its cavity first, lower teeth last)
-    mask = np.pad(gap.mask, 1)
-    top = np.pad(gap.top, 1, mode="edge")
-    depth = np.maximum(np.pad(gap.bottom, 1, mode="edge") - top, 1.0)
-    bh, bw = mask.shape
-    x0, y0 = gap.x0 - 1, gap.y0 - 1
-    X = np.arange(x0, x0 + bw, dtype=np.float32)[None, :]
-    Y = np.arange(y0, y0 + bh, dtype=np.float32)[:, None]
-    map_x = np.broadcast_to((X - left[0]) / scale, (bh, bw)).astype(np.float32)
+    bh, bw = gap.mask.shape
+    scale = sw / max(gap.width, 2.0)
+    X = np.arange(gap.x0, gap.x0 + bw, dtype=np.float32)[None, :]
+    Y = np.arange(gap.y0, gap.y0 + bh, dtype=np.float32)[:, None]
+    map_x = np.broadcast_to((X - gap.left) * scale, (bh, bw)).astype(np.float32)
+    depth = np.maximum(gap.bottom - gap.top, 1.0)
     rows = (_CAVITY_TO - _CAVITY_FROM) * sh
-    map_y = (_CAVITY_FROM * sh + np.clip((Y - top) / depth, 0, 1) * rows).astype(np.float32)
+    map_y = (_CAVITY_FROM * sh + np.clip((Y - gap.top) / depth, 0, 1) * rows).astype(np.float32)
     inside = cv2.remap(src, map_x, map_y, cv2.INTER_LINEAR,
                        borderMode=cv2.BORDER_REPLICATE).astype(np.float32)
     if match_light:
-        inside *= _light_factor(out, polygon)
-    h, w = out.shape[:2]
-    cx0, cy0, cx1, cy1 = max(x0, 0), max(y0, 0), min(x0 + bw, w), min(y0 + bh, h)
-    sl = (slice(cy0 - y0, cy1 - y0), slice(cx0 - x0, cx1 - x0))
-    alpha = mask[sl][..., None]
-    box = out[cy0:cy1, cx0:cx1].astype(np.float32)
-    box = box * (1 - alpha) + inside[sl] * alpha
-    out[cy0:cy1, cx0:cx1] = np.clip(box + 0.5, 0, 255).astype(out.dtype)
+        inside *= gap.light
+    alpha = gap.mask[..., None]
+    box = out[gap.y0:gap.y0 + bh, gap.x0:gap.x0 + bw]
+    blend = box.astype(np.float32) * (1 - alpha) + inside * alpha
+    box[...] = np.clip(blend + 0.5, 0, 255).astype(out.dtype)
     return out
 
 

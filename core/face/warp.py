@@ -26,7 +26,7 @@ from scipy.sparse.linalg import splu
 
 from core.errors import ShowFaceError
 from core.face.features import LINE_NAMES, POINT_NAMES, FaceFeatures
-from core.face.newareas import fill_mouth_gap, mouth_split, split_mouth_map
+from core.face.newareas import fill_mouth, mouth_split, split_mouth_map
 from core.face.regions import (HEAD_RAYS, PATCH_FEATURES, PATCH_NAMES, TargetGuard, closest_on_line,
                                face_frame, face_levels, island_weights, islands, patch_labels,
                                ray_hit)
@@ -367,8 +367,8 @@ class FixWarper:
         band between the upper teeth and the lower lip from the in-mouth image."""
         m, gap = self._maps(target)
         out = cv2.remap(self.image, m, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-        if gap is not None:
-            out = fill_mouth_gap(out, target, gap, self.mouth_image)
+        if gap is not None:  # remap's output is ours: paint it in place
+            fill_mouth(out, target, self.mouth_image, gap=gap, copy=False)
         return out
 
     def render(self, target: FaceFeatures, *, fill: bool = True,
@@ -378,7 +378,7 @@ class FixWarper:
         FixWarper of a second photo, e.g. the head turned) when given, the opened mouth filled
         (the character's in-mouth image, or the generic one), then each (TextureChange,
         amount) in `textures` applied."""
-        from core.face.newareas import enhance_hidden_side, fill_mouth
+        from core.face.newareas import enhance_hidden_side
 
         m, gap = self._maps(target)
         out = cv2.remap(self.image, m, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
@@ -389,7 +389,7 @@ class FixWarper:
         if fill and self.mouth is not None and openness is None:
             # the base shows its own mouth: only the band that opens is new
             if gap is not None:
-                out = fill_mouth_gap(out, target, gap, mouth_image)
+                fill_mouth(out, target, mouth_image, gap=gap, copy=False)
         elif fill:
             out = fill_mouth(out, target, mouth_image, openness)
         for change, amount in textures:
