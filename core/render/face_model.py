@@ -23,7 +23,7 @@ from core.face.newareas import fill_mouth, stretch_mask
 from core.face.warp import FixWarper
 from core.fml.state import FaceState
 from core.render import fap_semantics
-from core.render.generators.base import to_i420
+from core.render.generators.base import i420_planes, to_i420
 
 HEAD_KEYS = {"yaw": ("head:yaw+30", "head:yaw-30", 30.0),
              "pitch": ("head:pitch+20", "head:pitch-20", 20.0)}
@@ -98,10 +98,13 @@ class FaceModel:
         so the (costly) calibration runs once per pair instead of once per frame."""
         key = (head, term)
         if key not in self._calib:
+            # core.face.ftf.apply_mix(base, [(term, 1)], (head, 1)) minus base, term and head,
+            # with the term's displacement on the base taken from _disp instead of redone
             lib = self.library
-            turned = self._ftf.apply_mix(self.features, [(lib[term], 1.0)], (lib[head], 1.0))
-            self._calib[key] = (_flat(turned, self.features) - self._base_points
-                                - self._disp[term] - self._disp[head])
+            turn = self._ftf.calibrate(lib[head], [(lib[term], 1.0)])
+            mixed = _unflat(self._base_points + self._disp[term], self.features)
+            self._calib[key] = (_flat(self._ftf.displacement(turn, mixed), self.features)
+                                - self._disp[head])
         return self._calib[key]
 
     def target(self, state: FaceState) -> FaceFeatures:
@@ -177,15 +180,6 @@ class FaceModel:
         for dst, src, s in zip(i420_planes(out), i420_planes(to_i420(region)), (1, 2, 2)):
             dst[ey0 // s:ey1 // s, ex0 // s:ex1 // s] = src
         return out
-
-
-def i420_planes(yuv: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Views of the Y (h, w), U and V (h/2, w/2) planes of an OpenCV I420 buffer (3h/2, w)."""
-    h, w = yuv.shape[0] * 2 // 3, yuv.shape[1]
-    flat = yuv.reshape(-1)
-    q = (h // 2) * (w // 2)
-    return (flat[:h * w].reshape(h, w), flat[h * w:h * w + q].reshape(h // 2, w // 2),
-            flat[h * w + q:h * w + 2 * q].reshape(h // 2, w // 2))
 
 
 def _flat(f: FaceFeatures, like: FaceFeatures) -> np.ndarray:

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 
+from core.render.generators.base import i420_planes
 from core.render.protocols import MixedFrame
 from core.render.sinks.filesink import AtomicFileSink
 from core.speech.blocks import frame_rate
@@ -24,7 +25,7 @@ class Mp4Sink(AtomicFileSink):
         super().__init__(path)
         self.preset, self.crf, self.audio_bitrate = preset, crf, audio_bitrate
         self.container = None
-        self._last = (None, None)   # the last I420 array given and its VideoFrame
+        self._vf = self._planes = self._last = None
 
     def open(self, width: int, height: int, fps, sample_rate: int) -> None:
         import av  # noqa: PLC0415 - FFmpeg loads only when a video is written
@@ -47,11 +48,8 @@ class Mp4Sink(AtomicFileSink):
 
     def write(self, frame: MixedFrame) -> None:
         av = self._av
-        if frame.yuv is not None and frame.yuv is self._last[0]:
-            vf = self._last[1]  # a repeated (cached) frame: x264 copied the picture already
-        elif frame.yuv is not None:
-            vf = av.VideoFrame.from_ndarray(frame.yuv, format="yuv420p")
-            self._last = (frame.yuv, vf)
+        if frame.yuv is not None:
+            vf = self._i420_frame(frame.yuv)
         else:
             vf = av.VideoFrame.from_ndarray(np.ascontiguousarray(frame.image), format="rgb24")
         vf.pts = frame.index
@@ -64,6 +62,23 @@ class Mp4Sink(AtomicFileSink):
             af.time_base = Fraction(1, self.sample_rate)
             self._samples += len(frame.block)
             self.container.mux(self.audio.encode(af))
+
+    def _i420_frame(self, yuv: np.ndarray):
+        """One VideoFrame, refilled for every new picture: libx264 copies the picture into its
+        own frames when it is encoded, so the buffer is free again by the next frame. Copying
+        with numpy into the plane buffers beats from_ndarray's allocation and row loop, which
+        runs on this (the muxing) thread, the pipeline's busiest."""
+        if yuv is self._last:  # a repeated (cached) frame: the buffer holds it already
+            return self._vf
+        if self._vf is None:
+            h, w = yuv.shape[0] * 2 // 3, yuv.shape[1]
+            self._vf = self._av.VideoFrame(w, h, "yuv420p")
+            self._planes = [np.frombuffer(p, np.uint8).reshape(p.height, p.line_size)[:, :p.width]
+                            for p in self._vf.planes]
+        for dst, src in zip(self._planes, i420_planes(yuv)):
+            np.copyto(dst, src)
+        self._last = yuv
+        return self._vf
 
     def close(self) -> None:
         # AAC codes 1024 samples at a time; the encoder drops a last partial frame, so pad it

@@ -3,6 +3,7 @@ converting the full RGB frame, the frame cache stays within its byte budget, and
 story decodes to the frames the player shows."""
 from __future__ import annotations
 
+import av
 import numpy as np
 import pytest
 
@@ -64,3 +65,18 @@ def test_mp4_only_mixer_skips_rgb_and_the_video_matches_the_player(demo, program
     for i in (0, program.frame_count // 2, program.frame_count - 1):
         want = fresh.render(sp.state(sp.time_of(i))).astype(int)
         assert np.abs(decoded[i].astype(int) - want).mean() < 4   # H.264 at crf 20
+
+
+def test_lossless_mp4_holds_every_frame_exactly(demo, program, tmp_path):
+    """The sink refills one VideoFrame for each new picture: at crf 0 (lossless) every decoded
+    frame must be exactly its own I420 picture, not a neighbour's."""
+    gen = make_generator("fix", demo, 96)
+    out = tmp_path / "lossless.mp4"
+    run_sinks(program, gen, [Mp4Sink(out, crf=0)])
+    with av.open(str(out)) as c:
+        decoded = [f.to_ndarray(format="yuv420p") for f in c.decode(video=0)]
+    sp = program.splitter
+    want = [gen.render_yuv(sp.state(sp.time_of(i))) for i in range(program.frame_count)]
+    assert len(decoded) == len(want)
+    assert sum(not np.array_equal(a, b) for a, b in zip(want, want[1:])) > 10  # frames change
+    assert all(np.array_equal(d, w) for d, w in zip(decoded, want))
