@@ -7,6 +7,10 @@ the character loaded (speech synthesis, splitting, frames on worker threads, enc
 `encode_only_x_realtime` = the same frames and sound, rendered beforehand, only encoded;
 `setup_s` = loading the character's warp at that size (once per character and size, as a
 player does). `cold_x_realtime` adds the setup, as one `showface render` run pays it.
+`cpu_x_realtime` = story seconds / CPU seconds the process spent making the MP4 (all threads:
+workers, x264's, the muxer): what one free core would give, less sensitive to the load of a
+shared machine than the wall clock. `frame_cache_hits` = the share of frames given from the
+frame cache instead of drawn (a warp each); `frames_drawn` counts the warps.
 """
 from __future__ import annotations
 
@@ -66,10 +70,11 @@ def run(quick: bool = False) -> dict:
             t = time.perf_counter()
             gen = make_generator("fix", character, size)
             setup = time.perf_counter() - t
-            t = time.perf_counter()
+            t, cpu = time.perf_counter(), time.process_time()
             program = build_program(doc, UtteranceCache(voice))
             run_sinks(program, gen, [Mp4Sink(Path(tmp) / f"full{size}.mp4")])
-            full = time.perf_counter() - t
+            full, cpu = time.perf_counter() - t, time.process_time() - cpu
+            drawn = gen.misses
             story_s = program.frame_count / program.splitter.fps
             encode = _encode_only(program, gen, Path(tmp) / f"enc{size}.mp4")
             result[f"{size}_x_realtime"] = story_s / full
@@ -77,7 +82,9 @@ def run(quick: bool = False) -> dict:
             result[f"{size}_pipeline_vs_encode_only"] = full / encode
             result[f"{size}_setup_s"] = setup
             result[f"{size}_cold_x_realtime"] = story_s / (full + setup)
-            result[f"{size}_frame_cache_hits"] = gen.hits / max(1, gen.hits + gen.misses)
+            result[f"{size}_cpu_x_realtime"] = story_s / cpu
+            result[f"{size}_frame_cache_hits"] = 1.0 - drawn / program.frame_count
+            result[f"{size}_frames_drawn"] = drawn
         result["story_s"] = story_s
         result["sound_included"] = True
         # the machine is shared: how busy it was, to read the ratios against

@@ -107,6 +107,7 @@ class BaseGenerator:
         self._yuv = FrameCache(self.cache_size, self.cache_bytes)
         self._targets: OrderedDict = OrderedDict()
         self._lock = threading.Lock()
+        self._drawing: dict = {}   # (cache, key) -> Event set when that frame is drawn
         # hits: frames (RGB or I420) given from a cache; misses: frames drawn (a warp each)
         self.hits = self.misses = 0
 
@@ -117,35 +118,52 @@ class BaseGenerator:
             else:
                 self.misses += 1
 
+    def _drawn(self, frame: np.ndarray) -> np.ndarray:
+        self._count(False)
+        return frame
+
+    def _once(self, cache: FrameCache, key, make) -> np.ndarray:
+        """The cached frame for `key`, else `make()`, made by one thread only: a worker that
+        wants a frame another worker is drawing waits for it instead of drawing it again."""
+        slot = (id(cache), key)
+        while True:
+            frame = cache.get(key)
+            if frame is not None:
+                self._count(True)
+                return frame
+            with self._lock:
+                busy = self._drawing.get(slot)
+                if busy is None:
+                    self._drawing[slot] = done = threading.Event()
+            if busy is not None:
+                busy.wait()  # drawn by now (or it failed: then this thread tries)
+                continue
+            try:
+                frame = make()
+                cache.put(key, frame)
+                return frame
+            finally:
+                with self._lock:
+                    del self._drawing[slot]
+                done.set()
+
     def render(self, state: FaceState) -> np.ndarray:
         """The frame (h, w, 3) uint8 RGB; callers must not modify it (it may be cached)."""
-        key = state_key(state)
-        frame = self._cache.get(key)
-        if frame is not None:
-            self._count(True)
-            return frame
-        frame = self._render(snapped(state))
-        self._count(False)
-        self._cache.put(key, frame)
-        return frame
+        return self._once(self._cache, state_key(state),
+                          lambda: self._drawn(self._render(snapped(state))))
 
     def render_yuv(self, state: FaceState) -> np.ndarray:
         """The frame as I420 (BT.601, what H.264 takes): equal to converting `render(state)`,
         made once per distinct frame, from the RGB frame when that is cached already."""
         key = state_key(state)
-        yuv = self._yuv.get(key)
-        if yuv is not None:
-            self._count(True)
-            return yuv
-        rgb = self._cache.get(key)
-        if rgb is not None:
-            yuv = to_i420(rgb)
-            self._count(True)
-        else:
-            yuv = self._render_yuv(snapped(state))
-            self._count(False)
-        self._yuv.put(key, yuv)
-        return yuv
+
+        def make():
+            rgb = self._cache.get(key)
+            if rgb is not None:
+                self._count(True)
+                return to_i420(rgb)
+            return self._drawn(self._render_yuv(snapped(state)))
+        return self._once(self._yuv, key, make)
 
     def _render_yuv(self, state: FaceState) -> np.ndarray:
         return to_i420(self._render(state))
