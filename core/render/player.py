@@ -36,6 +36,7 @@ from core.render.protocols import MixedFrame
 from core.render.reader import reader_for
 from core.render.speech_track import UtteranceCache
 from core.render.splitter import Program, build_program
+from core.render.threads import single_threaded_kernels
 from core.sound import sound_available, sounddevice_module
 
 STOPPED, PLAYING, PAUSED = "stopped", "playing", "paused"
@@ -240,7 +241,8 @@ class Player:
         window: deque = deque()
         generation = self._generation
         i = start
-        with ThreadPoolExecutor(self.workers, thread_name_prefix="showface-play") as pool:
+        with single_threaded_kernels(), \
+                ThreadPoolExecutor(self.workers, thread_name_prefix="showface-play") as pool:
             clock.start()
             try:
                 while not self._stop.is_set():
