@@ -19,7 +19,7 @@ import numpy as np
 
 from core.face import ftf as ftf_module
 from core.face.features import FaceFeatures
-from core.face.newareas import fill_mouth, stretch_mask
+from core.face.newareas import MIN_BASE_OPENING, fill_mouth, stretch_mask
 from core.face.warp import FixWarper
 from core.fml.state import FaceState
 from core.render import fap_semantics
@@ -52,6 +52,7 @@ class FaceModel:
                       for key, ftf in self.library.items()}
         self._semantic: dict[str, np.ndarray] = {}
         self._calib: dict[tuple[str, str], np.ndarray] = {}
+        self._closings: dict[str, float] = {}
         h, w = image.shape[:2]
         self.roi = face_roi(features, w, h)
         x0, y0, x1, y1 = self.roi
@@ -59,13 +60,18 @@ class FaceModel:
         local = features.transformed(lambda p: p - np.array([x0, y0]))
         self._base_points = features.all_points()
         step = max(4, int(round(0.12 * self.frame.es)))  # a few cells across an eye
-        self._warper = FixWarper(crop, local, grid_step=step)
+        self._warper = FixWarper(crop, local, grid_step=step, mouth_image=self.in_mouth)
         self._crop = crop
         self._even_roi = (x0 // 2 * 2, y0 // 2 * 2, min(w, -(-x1 // 2) * 2), min(h, -(-y1 // 2) * 2))
         self._base_yuv = to_i420(image)
         self._second = self._second_photo(character, w, h, step)
-        # a base photo with the lips apart already shows its own mouth: the warp stretches it
-        self._fill = mouth_opening(features) < 0.02 * self.frame.es
+        # one notion of "the base's lips are apart": core.face.newareas.mouth_split's. Then the
+        # warp shows the photo's own mouth (teeth with the upper lip, a newly opened band from
+        # the in-mouth image) and the lips close at rest while talking; else fill_mouth paints
+        # an opened mouth here
+        self._fill = self._warper.mouth is None
+        self._close = (np.zeros_like(self._base_points) if self._fill
+                       else _flat(close_lips(features), features) - self._base_points)
 
     def _second_photo(self, character, w: int, h: int, step: int):
         """A warper of the character's second (profile) photo on the same region, or None: it
@@ -90,6 +96,22 @@ class FaceModel:
             tgt = fap_semantics.target_features(self.features, self.frame, vis, expr, {}, {})
             self._semantic[key] = tgt.all_points() - self._base_points
         return self._semantic[key]
+
+    def _closing(self, viseme: str) -> float:
+        """How far viseme `viseme` closes an open base mouth, 0..1: 1 for one whose lips stay
+        together on the closed-mouth models it was learned from (m/p/b, f/v), falling to 0 at an
+        opening of CLOSED_LIPS eye separations (a lip's thickness); the open visemes open from the
+        photo's opening. Closing for every viseme (the plain sum of weights) made the demo talk
+        with a mouth narrower than its smile at rest (its library opens A 2.6 px, the photo 7)."""
+        if viseme not in self._closings:
+            own = self._viseme_opening(viseme) if self._close.any() else np.inf
+            self._closings[viseme] = float(np.clip(1 - own / (CLOSED_LIPS * self.frame.es), 0, 1))
+        return self._closings[viseme]
+
+    def _viseme_opening(self, viseme: str) -> float:
+        """The inner-lip opening a viseme adds at full amount (px, by mouth_opening)."""
+        pts = self._base_points + self._delta(f"viseme:{viseme}", "viseme", viseme)
+        return mouth_opening(_unflat(pts, self.features)) - mouth_opening(self.features)
 
     def _calibration(self, head: str, term: str) -> np.ndarray:
         """How the head turn's displacement changes when `term` is applied at full amount:
@@ -118,7 +140,11 @@ class FaceModel:
                 lib_terms.append((key, amount))
             else:
                 semantic += amount * self._delta(key, kind, name)
-        pts = self._base_points + semantic
+        # the visemes were learned from closed-mouth neutral faces: on a photo whose lips are
+        # apart, the closed ones (m/p/b) close them (see _closing); at rest it is the photo
+        talk = min(1.0, sum(w * self._closing(v) for v, w in state.visemes.items()
+                            if v != "NULL" and w > 0))
+        pts = self._base_points + semantic + talk * self._close
         for key, amount in lib_terms:
             pts = pts + amount * self._disp[key]
         head_left = dict(state.head)
@@ -133,6 +159,8 @@ class FaceModel:
             pts = pts + (abs(angle) / deg) * turn
             head_left.pop(axis)
         out = _unflat(pts, self.features)
+        if not self._fill and talk:
+            _keep_apart(out, MIN_BASE_OPENING)
         rest = {k: v for k, v in head_left.items() if v}
         if rest or state.faps:
             out = fap_semantics.target_features(out, self.frame, {}, {}, rest, state.faps)
@@ -214,6 +242,51 @@ def _unflat(pts: np.ndarray, like: FaceFeatures) -> FaceFeatures:
 def _load_library(character, features) -> dict:
     from core.character.ftf_library import load_library
     return load_library(character)
+
+
+CLOSED_LIPS = 0.05  # eye separations: a viseme opening less than this keeps the lips together
+CHIN_FOLLOWS = 0.5  # of the lower lip's middle motion: closing lips raise the jaw only partly
+
+
+def close_lips(features: FaceFeatures) -> FaceFeatures:
+    """The base with its lips closed: the inner lip lines (HighLipBottom, LowLipTop) meet at
+    their common midline, each point moving half the gap at its x (none where they touch);
+    the lower outer lip (LowLipBottom) follows the lower inner lip's motion, the chin part of it."""
+    out = features.copy()
+    top, bottom = out.lines.get("HighLipBottom"), out.lines.get("LowLipTop")
+    if top is None or bottom is None:
+        return out
+    tx, ty = fap_semantics._sorted_xy(top.points.copy())
+    bx, by = fap_semantics._sorted_xy(bottom.points.copy())
+    gap_top = np.maximum(np.interp(top.points[:, 0], bx, by) - top.points[:, 1], 0.0)
+    gap_bottom = np.maximum(bottom.points[:, 1] - np.interp(bottom.points[:, 0], tx, ty), 0.0)
+    top.points[:, 1] += gap_top / 2
+    bottom.points[:, 1] -= gap_bottom / 2
+    ox, oy = bx, -np.maximum(by - np.interp(bx, tx, ty), 0.0) / 2  # the lower lip's motion by x
+    low = out.lines.get("LowLipBottom")
+    if low is not None:  # zero beyond the inner lip's ends (the corners)
+        low.points[:, 1] += np.interp(low.points[:, 0], ox, oy, left=0.0, right=0.0)
+    if "Chin" in out.points:
+        out.points["Chin"][1] += CHIN_FOLLOWS * float(oy.min(initial=0.0))
+    return out
+
+
+def _keep_apart(f: FaceFeatures, least: float) -> None:
+    """In place: the inner lips of `f` at least `least` px apart between the corners, each
+    side moving half of what is missing. The split warp of an open base mouth
+    (core.face.newareas.split_mouth_map) draws a closed mouth from an opening at least a pixel
+    row tall; crossed or touching lips there showed the photo's teeth for a frame."""
+    top, bottom = f.lines.get("HighLipBottom"), f.lines.get("LowLipTop")
+    if top is None or bottom is None:
+        return
+    tx, ty = fap_semantics._sorted_xy(top.points.copy())
+    bx, by = fap_semantics._sorted_xy(bottom.points.copy())
+    lo, hi = max(tx[0], bx[0]), min(tx[-1], bx[-1])
+    for line, (ox, oy), sign in ((top, (bx, by), -1.0), (bottom, (tx, ty), 1.0)):
+        x, y = line.points[:, 0], line.points[:, 1]
+        gap = sign * (y - np.interp(x, ox, oy))
+        inner = (x > lo + 0.5) & (x < hi - 0.5)
+        line.points[:, 1] = y + sign * np.where(inner, np.maximum(least - gap, 0.0) / 2, 0.0)
 
 
 def mouth_opening(features: FaceFeatures) -> float:
