@@ -52,7 +52,6 @@ class FaceModel:
                       for key, ftf in self.library.items()}
         self._semantic: dict[str, np.ndarray] = {}
         self._calib: dict[tuple[str, str], np.ndarray] = {}
-        self._closings: dict[str, float] = {}
         h, w = image.shape[:2]
         self.roi = face_roi(features, w, h)
         x0, y0, x1, y1 = self.roi
@@ -98,20 +97,12 @@ class FaceModel:
         return self._semantic[key]
 
     def _closing(self, viseme: str) -> float:
-        """How far viseme `viseme` closes an open base mouth, 0..1: 1 for one whose lips stay
-        together on the closed-mouth models it was learned from (m/p/b, f/v), falling to 0 at an
-        opening of CLOSED_LIPS eye separations (a lip's thickness); the open visemes open from the
-        photo's opening. Closing for every viseme (the plain sum of weights) made the demo talk
-        with a mouth narrower than its smile at rest (its library opens A 2.6 px, the photo 7)."""
-        if viseme not in self._closings:
-            own = self._viseme_opening(viseme) if self._close.any() else np.inf
-            self._closings[viseme] = float(np.clip(1 - own / (CLOSED_LIPS * self.frame.es), 0, 1))
-        return self._closings[viseme]
-
-    def _viseme_opening(self, viseme: str) -> float:
-        """The inner-lip opening a viseme adds at full amount (px, by mouth_opening)."""
-        pts = self._base_points + self._delta(f"viseme:{viseme}", "viseme", viseme)
-        return mouth_opening(_unflat(pts, self.features)) - mouth_opening(self.features)
+        """How far viseme `viseme` closes an open base mouth, 0..1, by what the lips do in it
+        (LIP_CLOSING); the open visemes open from the photo's own opening. Closing for every
+        viseme (the plain sum of weights) made the demo talk with a mouth narrower than its
+        smile at rest (its library opens A 2.6 px, the photo 7); closing by how little a viseme
+        opened on its models also closed the lips on n, t, d and s, which lips do not do."""
+        return LIP_CLOSING.get(viseme, 0.0) if self._close.any() else 0.0
 
     def _calibration(self, head: str, term: str) -> np.ndarray:
         """How the head turn's displacement changes when `term` is applied at full amount:
@@ -244,7 +235,9 @@ def _load_library(character, features) -> dict:
     return load_library(character)
 
 
-CLOSED_LIPS = 0.05  # eye separations: a viseme opening less than this keeps the lips together
+# Visemes (thesis Table 4-1) that bring the lips together: m (p, b, m) presses them; v (f, v)
+# puts the lower lip to the upper teeth.
+LIP_CLOSING = {"m": 1.0, "v": 1.0}
 CHIN_FOLLOWS = 0.5  # of the lower lip's middle motion: closing lips raise the jaw only partly
 
 
