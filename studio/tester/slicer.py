@@ -1,21 +1,16 @@
-"""The FTF tester's live transform, napari-slicer style.
-
-An immutable request (base photo, its features, FTFs with amounts) built on the GUI thread goes
-to a one-worker executor; a newer request cancels an older one still waiting; results carry
-their request id and stale ones are dropped. `force_sync()` for tests, `shutdown()` waits.
-"""
+"""The FTF tester's live transform: an immutable request (base photo, its features, FTFs with
+amounts) built on the GUI thread, through the newest-only worker (studio.newest_worker)."""
 from __future__ import annotations
 
-import itertools
-from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
-from PySide6.QtCore import QObject, Signal
+from PySide6.QtCore import QObject
 
 from core.face import ftf as ftf_module
 from core.face.features import FaceFeatures
 from core.face.warp import FixWarper
+from studio.newest_worker import NewestOnlyWorker
 
 
 @dataclass(frozen=True)
@@ -46,53 +41,13 @@ def transform(request: TransformRequest, warpers: dict) -> TransformResult:
     return TransformResult(request.id, warper.warp(target), target)
 
 
-class FtfSlicer(QObject):
-    ready = Signal(object)  # TransformResult, on the GUI thread, only the newest
-    failed = Signal(str)
+class FtfSlicer(NewestOnlyWorker):
+    """ready(TransformResult) for the newest slider positions only."""
 
     def __init__(self, parent: QObject | None = None):
-        super().__init__(parent)
-        self._pool = ThreadPoolExecutor(max_workers=1, thread_name_prefix="showface-ftf")
-        self._ids = itertools.count(1)
-        self._latest = 0
-        self._delivered = 0
-        self._future: Future | None = None
+        super().__init__("showface-ftf", parent)
         self._warpers: dict = {}  # touched only on the worker
-        self._arrived.connect(self._deliver)
-
-    _arrived = Signal(object)
 
     def request(self, base_key: tuple, image: np.ndarray, features: FaceFeatures, terms) -> int:
-        req = TransformRequest(next(self._ids), base_key, image, features.copy(), tuple(terms))
-        self._latest = req.id
-        if self._future is not None:
-            self._future.cancel()  # only succeeds if it has not started: then it never runs
-        future = self._pool.submit(transform, req, self._warpers)
-        future.add_done_callback(self._done)
-        self._future = future
-        return req.id
-
-    def _done(self, future: Future) -> None:  # on the worker thread
-        if future.cancelled():
-            return
-        if future.exception() is not None:
-            self.failed.emit(str(future.exception()))
-            return
-        self._arrived.emit(future.result())
-
-    def _deliver(self, result: TransformResult) -> None:
-        if result.id != self._latest or result.id <= self._delivered:
-            return  # stale, or already handed over by force_sync
-        self._delivered = result.id
-        self.ready.emit(result)
-
-    def force_sync(self) -> None:
-        """Wait for the newest request and deliver its result now (tests, screenshots)."""
-        if self._future is not None:
-            result = self._future.result()
-            self._deliver(result)
-
-    def shutdown(self) -> None:
-        if self._future is not None:
-            self._future.cancel()
-        self._pool.shutdown(wait=True, cancel_futures=True)
+        req = TransformRequest(self._new_id(), base_key, image, features.copy(), tuple(terms))
+        return self._submit(req.id, transform, req, self._warpers)
