@@ -66,6 +66,12 @@ def load(folder: str | Path) -> Project:
     project = Project.from_dict(_read_json(source), folder, source)
     for image in project.images():
         _load_features(project, image)
+    return _with_folder_members(project, folder)
+
+
+def _with_folder_members(project: Project, folder: Path) -> Project:
+    """What the project finds in its folder rather than in project.json: the FTF library, the
+    characters and the stories."""
     project.ftfs, problems = ftf_store.load_library(folder / project.ftf_library)
     project.problems += problems
     project.characters = _found_characters(folder)
@@ -163,25 +169,7 @@ def salvage(folder: str | Path, error: ShowFaceError | None = None) -> Project:
                                imm_state(photo.name), Path(rel).with_suffix(".features.json").as_posix())
             _load_features(project, image)
             project.image_set(set_dir.name, create=True).images.append(image)
-    project.ftfs, problems = ftf_store.load_library(folder / project.ftf_library)
-    project.problems += problems
-    project.characters = _found_characters(folder)
-    project.stories = sorted(p.relative_to(folder).as_posix()
-                             for p in (folder / "stories").glob("*.fml") if p.is_file())
-    return project
-
-
-def _found_characters(folder: Path) -> list[CharacterRef]:
-    """Every characters/NAME/character.json, named as the file says (else by its folder)."""
-    refs = []
-    for file in sorted((folder / "characters").glob("*/character.json")):
-        try:
-            name = str(json.loads(file.read_text(encoding="utf-8")).get("name") or "")
-        except (OSError, ValueError, AttributeError):
-            name = ""
-        refs.append(CharacterRef(name or file.parent.name,
-                                 file.parent.relative_to(folder).as_posix()))
-    return refs
+    return _with_folder_members(project, folder)
 
 
 # --- recovery ------------------------------------------------------------------------------
