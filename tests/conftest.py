@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import os
+import threading
 from pathlib import Path
 
 import pytest
@@ -44,3 +45,16 @@ def assets() -> Path:
 @pytest.fixture(scope="session")
 def project_root() -> Path:
     return PROJECT_ROOT
+
+
+@pytest.fixture
+def no_thread_left(request):
+    """Fails the test if it leaves a thread running (napari's check; autouse in the folders
+    whose code starts threads: tests/studio, tests/core/serve)."""
+    before = set(threading.enumerate())
+    yield
+    left = [t for t in threading.enumerate() if t not in before and t.is_alive()]
+    for t in left:
+        t.join(timeout=5)
+    left = [t.name for t in left if t.is_alive()]
+    assert not left, f"{request.node.name} left threads running: {left}"

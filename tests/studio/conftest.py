@@ -3,21 +3,15 @@ worker thread running (napari's)."""
 from __future__ import annotations
 
 import shutil
-import threading
 
 import pytest
 from gui_driving import make_window
 
 
 @pytest.fixture(autouse=True)
-def no_thread_left(request):
-    before = set(threading.enumerate())
+def _no_thread_left(no_thread_left):
+    """Every test here fails if it leaves a thread running (tests/conftest.py)."""
     yield
-    left = [t for t in threading.enumerate() if t not in before and t.is_alive()]
-    for t in left:
-        t.join(timeout=5)
-    left = [t.name for t in left if t.is_alive()]
-    assert not left, f"{request.node.name} left threads running: {left}"
 
 
 @pytest.fixture

@@ -2,7 +2,6 @@
 test leaves a thread running."""
 from __future__ import annotations
 
-import threading
 
 import pytest
 
@@ -11,14 +10,9 @@ from core.serve.server import ShowFaceServer
 
 
 @pytest.fixture(autouse=True)
-def no_thread_left(request):
-    before = set(threading.enumerate())
+def _no_thread_left(no_thread_left):
+    """Every test here fails if it leaves a thread running (tests/conftest.py)."""
     yield
-    left = [t for t in threading.enumerate() if t not in before and t.is_alive()]
-    for t in left:
-        t.join(timeout=5)
-    left = [t.name for t in left if t.is_alive()]
-    assert not left, f"{request.node.name} left threads running: {left}"
 
 
 @pytest.fixture(scope="session")
