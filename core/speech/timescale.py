@@ -36,21 +36,32 @@ def time_stretch(audio: np.ndarray, sample_rate: int, n_out: int, *, frame_ms: f
         raise ShowFaceError(f"cannot stretch speech by {factor:.2f}×: the talk's duration must be "
                             f"{FACTOR_RANGE[0]}–{FACTOR_RANGE[1]} times its spoken length",
                             hint="change the talk's duration or its text")
+    return wsola(x, sample_rate, n_out, lambda out_pos: out_pos / factor,
+                 frame_ms=frame_ms, search_ms=search_ms)
+
+
+def wsola(x: np.ndarray, sample_rate: int, n_out: int, source_of, *, frame_ms: float,
+          search_ms: float) -> np.ndarray:
+    """The WSOLA loop for any time map: `source_of(output sample positions)` gives the input
+    positions their frames are read around (one factor here, piecewise linear per phoneme in
+    core.speech.diphone.durations). Exactly `n_out` float32 samples."""
     n = max(16, int(round(frame_ms * sample_rate / 1000)) // 2 * 2)
     hop = n // 2
     tol = max(1, int(round(search_ms * sample_rate / 1000)))
     # periodic Hann: w[i] + w[i + n/2] = 1 exactly, so overlap-add keeps the level
     window = (0.5 - 0.5 * np.cos(2 * np.pi * np.arange(n) / n)).astype(np.float32)
-
-    # frame k is centred on output sample k·hop and read around input sample k·hop / factor
+    # frame k is centred on output sample k·hop and read around input sample source_of(k·hop)
     n_frames = int(np.ceil(n_out / hop)) + 2
+    centres = np.asarray(source_of(np.arange(n_frames, dtype=np.float64) * hop))
     lead = tol + n
-    pad = np.pad(x, (lead, int(2 * hop / factor) + 3 * tol + 2 * n + 1))
+    beyond = max(0, int(np.ceil(centres.max())) - len(x))
+    pad = np.pad(x, (lead, beyond + 3 * tol + 2 * n + 1))
     y = np.zeros(n_frames * hop + n, np.float32)
-    prev = 0
+    prev = None
     for k in range(n_frames):
-        target = lead + int(round(k * hop / factor)) - hop
-        if k == 0:
+        target = lead + int(round(centres[k])) - hop
+        target = min(max(target, tol), len(pad) - n - tol - 1)
+        if prev is None:
             pos = target
         else:
             natural = pad[prev + hop:prev + hop + n]
@@ -60,6 +71,7 @@ def time_stretch(audio: np.ndarray, sample_rate: int, n_out: int, *, frame_ms: f
         y[k * hop:k * hop + n] += window * pad[pos:pos + n]
         prev = pos
     return y[hop:hop + n_out].astype(np.float32)
+
 
 def fit_duration(audio: np.ndarray, sample_rate: int, duration_ms: float) -> np.ndarray:
     """`audio` time-scaled to last `duration_ms` (rounded to a whole sample)."""
