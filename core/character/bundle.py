@@ -15,7 +15,6 @@ written.
 """
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -23,6 +22,7 @@ import cv2
 import numpy as np
 
 from core.errors import ShowFaceError
+from core.jsonfile import read_json
 from core.face.features import FaceFeatures
 from core.paths import ASSETS
 
@@ -117,11 +117,7 @@ def load_character(name_or_path: str | Path) -> Character:
     if not source.is_file():
         raise ShowFaceError(f"no {FILE} in the character folder", file=folder,
                             hint="a character folder holds character.json, its photo and features")
-    try:
-        data = json.loads(source.read_text(encoding="utf-8"))
-    except json.JSONDecodeError as exc:
-        raise ShowFaceError(f"not valid JSON: {exc.msg}", file=source, line=exc.lineno,
-                            col=exc.colno) from None
+    data = read_json(source, "character file")
     if not isinstance(data, dict) or data.get("format") != FORMAT:
         raise ShowFaceError(f"not a character file: expected \"format\": \"{FORMAT}\"", file=source)
     unknown = sorted(set(data) - _KNOWN)

@@ -14,6 +14,7 @@ import numpy as np
 
 from core.atomic import write_text_atomic
 from core.errors import ShowFaceError
+from core.jsonfile import read_json
 
 FORMAT = "showface.features/1"
 
@@ -152,15 +153,4 @@ class FaceFeatures:
     @classmethod
     def load(cls, path: str | Path) -> "FaceFeatures":
         path = Path(path)
-        try:
-            text = path.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise ShowFaceError("features file not found", file=path) from None
-        except OSError as exc:
-            raise ShowFaceError(f"cannot read features file: {exc.strerror}", file=path) from None
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise ShowFaceError(f"not valid JSON: {exc.msg}", file=path, line=exc.lineno,
-                                col=exc.colno) from None
-        return cls.from_dict(data, source=path)
+        return cls.from_dict(read_json(path, "features file"), source=path)

@@ -29,6 +29,7 @@ from pathlib import Path
 import numpy as np
 
 from core.atomic import write_text_atomic
+from core import jsonfile
 from core.errors import ShowFaceError
 from core.face.align import face_frame, mirrored, remove_rigid_motion, swap_side
 from core.face.features import FaceFeatures, FeatureLine
@@ -364,18 +365,7 @@ def save(ftf: FTF, path: str | Path) -> None:
 
 def read_json(path: str | Path):
     """The parsed JSON of an FTF file (any value: callers may skip files that are not FTFs)."""
-    path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ShowFaceError("FTF file not found", file=path) from None
-    except OSError as exc:
-        raise ShowFaceError(f"cannot read FTF file: {exc.strerror}", file=path) from None
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ShowFaceError(f"not valid JSON: {exc.msg}", file=path, line=exc.lineno,
-                            col=exc.colno) from None
+    return jsonfile.read_json(path, "FTF file")
 
 
 def load(path: str | Path) -> FTF:

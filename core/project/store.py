@@ -14,6 +14,7 @@ from pathlib import Path
 
 from core.atomic import write_text_atomic
 from core.errors import ShowFaceError
+from core.jsonfile import read_json
 from core.face.features import FaceFeatures
 from core.project import ftf_store
 from core.project.model import PROJECT_FILE, CharacterRef, ModelImage, Project
@@ -23,18 +24,8 @@ RECOVERY_FORMAT = "showface.recovery/1"
 
 
 def _read_json(path: Path) -> dict:
-    try:
-        text = path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise ShowFaceError("file not found", file=path,
-                            hint="choose a folder that holds a project.json") from None
-    except OSError as exc:
-        raise ShowFaceError(f"cannot read: {exc.strerror}", file=path) from None
-    try:
-        return json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise ShowFaceError(f"not valid JSON: {exc.msg}", file=path, line=exc.lineno, col=exc.colno,
-                            hint="restore it from a backup, or open the recovery file if offered") from None
+    return read_json(path, missing_hint="choose a folder that holds a project.json",
+                     invalid_hint="restore it from a backup, or open the recovery file if offered")
 
 
 def _project_folder(folder: str | Path) -> Path:

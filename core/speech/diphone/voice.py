@@ -17,7 +17,7 @@ import numpy as np
 from core.errors import ShowFaceError
 from core.speech.audio_io import resample
 from core.speech.diphone.align import clean_phonemes, default_espeak
-from core.speech.diphone.bank import PAUSE_HALF_MS, Diphone, DiphoneBank, cut_diphones
+from core.speech.diphone.bank import Diphone, DiphoneBank, cut_diphones
 from core.speech.diphone.classes import PAUSE, is_pause, phoneme_distance
 from core.speech.diphone.durations import limit_targets, warp
 from core.speech.diphone.coupling import (Join, concatenate, join_discontinuity, join_mismatch,
