@@ -7,19 +7,8 @@ import pytest
 from skimage.metrics import structural_similarity
 
 from core.errors import ShowFaceError
-from core.face.imm import load_asf
 from core.face.morph import FlowMorph, dense_flow
-
-
-def imm_pair(folder, stem: str):
-    """An IMM photo (RGB) and its ASF landmarks as FaceFeatures (core.face.imm)."""
-    bgr = cv2.imread(str(folder / f"{stem}.jpg"), cv2.IMREAD_COLOR)
-    assert bgr is not None, stem
-    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), load_asf(folder / f"{stem}.asf")
-
-
-def _stem(imm, subject, state):
-    return sorted(imm.glob(f"{subject}-{state}*.jpg"))[0].stem
+from imm_photos import imm_pair, imm_stem
 
 
 def _mouth(features, pad=0.4):
@@ -36,8 +25,8 @@ def _ssim(a, b, box):
 
 @pytest.fixture(scope="module")
 def pair(imm):
-    src, fs = imm_pair(imm, _stem(imm, "07", "1"))
-    dst, fd = imm_pair(imm, _stem(imm, "07", "2"))
+    src, fs = imm_pair(imm, imm_stem(imm, "07", "1"))
+    dst, fd = imm_pair(imm, imm_stem(imm, "07", "2"))
     return src, fs, dst, fd, FlowMorph.learn(src, dst, fs, fd)
 
 
@@ -71,7 +60,7 @@ def test_moving_along_the_flow_approaches_the_destination(pair):
 
 def test_flow_is_carried_to_another_face_by_the_features(imm, pair):
     src, fs, dst, fd, morph = pair
-    other, fo = imm_pair(imm, _stem(imm, "03", "1"))
+    other, fo = imm_pair(imm, imm_stem(imm, "03", "1"))
     flow = morph.flow_for(other, fo)
     assert flow.shape == other.shape[:2] + (2,)
     # the model's lip corners move out in the smile; so do the carried flow's at the base's corners
@@ -93,7 +82,7 @@ def test_morph_warper_takes_targets_like_fix(imm, pair):
     from core.face.morph import MorphWarper
 
     src, fs, dst, fd, morph = pair
-    other, fo = imm_pair(imm, _stem(imm, "03", "1"))
+    other, fo = imm_pair(imm, imm_stem(imm, "03", "1"))
     warper = MorphWarper(other, fo, [morph])
     assert np.array_equal(warper.warp(fo.copy()), other)
     # a target that is the model's smile carried to this face asks for the whole morph

@@ -13,15 +13,9 @@ from core.face.newareas import (GENERIC_INMOUTH, enhance_hidden_side, fill_mouth
                                 generic_inmouth_image, load_inmouth, mouth_mask, stretch_mask)
 from core.face.regions import mouth_interior, mouth_width
 from core.face.warp import FixWarper
+from imm_photos import imm_pair
 
 imm_features = load_asf
-
-
-def imm_pair(folder, stem: str):
-    """An IMM photo (RGB) and its ASF landmarks as FaceFeatures (core.face.imm)."""
-    bgr = cv2.imread(str(folder / f"{stem}.jpg"), cv2.IMREAD_COLOR)
-    assert bgr is not None, stem
-    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), load_asf(folder / f"{stem}.asf")
 
 
 def _luma(a):

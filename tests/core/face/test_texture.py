@@ -1,26 +1,14 @@
 """Texture transformation (§4.6) on real IMM photos."""
 from __future__ import annotations
 
-import cv2
 import numpy as np
 import pytest
 
 from core.errors import ShowFaceError
-from core.face.imm import load_asf
 from core.face.newareas import mouth_mask
 from core.face.texture import TextureChange, area_polygon
 from core.face.warp import warp_image
-
-
-def imm_pair(folder, stem: str):
-    """An IMM photo (RGB) and its ASF landmarks as FaceFeatures (core.face.imm)."""
-    bgr = cv2.imread(str(folder / f"{stem}.jpg"), cv2.IMREAD_COLOR)
-    assert bgr is not None, stem
-    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), load_asf(folder / f"{stem}.asf")
-
-
-def _stem(imm, subject, state):
-    return sorted(imm.glob(f"{subject}-{state}*.jpg"))[0].stem
+from imm_photos import imm_pair, imm_stem
 
 
 def _area_error(a, b, features, area):
@@ -30,8 +18,8 @@ def _area_error(a, b, features, area):
 
 @pytest.fixture(scope="module")
 def smile_case(imm):
-    img, base = imm_pair(imm, _stem(imm, "03", "1"))
-    photo, smile = imm_pair(imm, _stem(imm, "03", "2"))
+    img, base = imm_pair(imm, imm_stem(imm, "03", "1"))
+    photo, smile = imm_pair(imm, imm_stem(imm, "03", "2"))
     return img, base, photo, smile, warp_image(img, base, smile)
 
 
@@ -63,7 +51,7 @@ def test_learned_change_brings_the_warp_closer_to_the_real_smile(smile_case):
 def test_change_is_resized_to_another_face(imm, smile_case):
     img, base, photo, smile, _ = smile_case
     change = TextureChange.learn(img, base, photo, smile, "mouth")
-    other_img, other = imm_pair(imm, _stem(imm, "07", "1"))
+    other_img, other = imm_pair(imm, imm_stem(imm, "07", "1"))
     small = other.transformed(lambda p: p * 0.5)
     out = change.apply(other_img, small, 1.0)
     moved = np.abs(out.astype(int) - other_img.astype(int)).sum(-1) > 3

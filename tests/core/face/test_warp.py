@@ -12,27 +12,16 @@ from core.face.align import remove_rigid_motion
 from core.face.features import FaceFeatures, FeatureLine
 from core.face.imm import load_asf
 from core.face.warp import FixWarper, warp_image
+from imm_photos import imm_pair, imm_stem
 
-
-def imm_pair(folder, stem: str):
-    """An IMM photo (RGB) and its ASF landmarks as FaceFeatures (core.face.imm)."""
-    bgr = cv2.imread(str(folder / f"{stem}.jpg"), cv2.IMREAD_COLOR)
-    assert bgr is not None, stem
-    return cv2.cvtColor(bgr, cv2.COLOR_BGR2RGB), load_asf(folder / f"{stem}.asf")
 
 SUBJECTS = ("01", "03", "07")
 
 
-def _stem(imm, subject: str, state: str) -> str:
-    found = sorted(imm.glob(f"{subject}-{state}*.jpg"))
-    assert found, f"no IMM photo {subject}-{state}"
-    return found[0].stem
-
-
 def _case(imm, subject: str, state: str):
     """Subject's neutral photo and features, and the state's features with head motion removed."""
-    img, base = imm_pair(imm, _stem(imm, subject, "1"))
-    photo, other = imm_pair(imm, _stem(imm, subject, state))
+    img, base = imm_pair(imm, imm_stem(imm, subject, "1"))
+    photo, other = imm_pair(imm, imm_stem(imm, subject, state))
     return img, base, remove_rigid_motion(base, other), photo, other
 
 
@@ -80,13 +69,13 @@ def test_feature_points_land_where_sent(imm, subject):
 
 
 def test_identity_target_changes_nothing(imm):
-    img, base = imm_pair(imm, _stem(imm, "01", "1"))
+    img, base = imm_pair(imm, imm_stem(imm, "01", "1"))
     out = FixWarper(img, base).warp(base.copy())
     assert np.abs(out.astype(int) - img.astype(int)).max() <= 1
 
 
 def test_rigid_shift_moves_the_face_rigidly(imm):
-    img, base = imm_pair(imm, _stem(imm, "03", "1"))
+    img, base = imm_pair(imm, imm_stem(imm, "03", "1"))
     shifted = base.transformed(lambda p: p + np.array([6.0, -4.0]))
     mx, my = FixWarper(img, base).backward_map(shifted)
     cx, cy = base.all_points().mean(axis=0).astype(int)
@@ -113,7 +102,7 @@ def test_neutral_warped_to_smile_looks_more_like_the_smile(imm, subject):
 
 
 def test_mismatched_target_is_a_showface_error(imm):
-    img, base = imm_pair(imm, _stem(imm, "01", "1"))
+    img, base = imm_pair(imm, imm_stem(imm, "01", "1"))
     bad = base.copy()
     bad.lines["Nose"] = FeatureLine(bad.lines["Nose"].points[:5])
     with pytest.raises(ShowFaceError, match="Nose"):
@@ -138,7 +127,7 @@ def test_completed_features_warp_without_folds(imm, subject):
     base = load_asf(sorted(imm.glob(f"{subject}-1*.asf"))[0], estimate=True)
     smile = load_asf(sorted(imm.glob(f"{subject}-2*.asf"))[0], estimate=True)
     target = remove_rigid_motion(base, smile)
-    img, _ = imm_pair(imm, _stem(imm, subject, "1"))
+    img, _ = imm_pair(imm, imm_stem(imm, subject, "1"))
     warper = FixWarper(img, base)
     mx, my = warper.backward_map(target)
     assert _jacobian_det(mx, my).min() > 0
@@ -149,8 +138,8 @@ def test_completed_features_warp_without_folds(imm, subject):
 def test_render_combines_warp_fill_and_texture(imm):
     from core.face.texture import TextureChange
 
-    img, base = imm_pair(imm, _stem(imm, "01", "1"))
-    _, opened = imm_pair(imm, _stem(imm, "01", "6"))
+    img, base = imm_pair(imm, imm_stem(imm, "01", "1"))
+    _, opened = imm_pair(imm, imm_stem(imm, "01", "6"))
     target = remove_rigid_motion(base, opened)
     warper = FixWarper(img, base)
     plain = warper.warp(target)
@@ -184,7 +173,7 @@ def test_learned_ftf_targets_land_within_a_pixel(imm):
     for state in ("2", "3", "6"):
         learned = ftf.learn([(asf(m, "1"), asf(m, state)) for m in models], f"state{state}")
         for subject in ("01", "07"):
-            img, base = imm_pair(imm, _stem(imm, subject, "1"))
+            img, base = imm_pair(imm, imm_stem(imm, subject, "1"))
             base = asf(subject, "1")
             target = ftf.apply(learned, base, 1.0)
             warper = FixWarper(img, base)
