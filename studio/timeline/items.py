@@ -115,7 +115,11 @@ class BlockItem(LabelledRect):
         snapping = not (event.modifiers() & Qt.KeyboardModifier.AltModifier)
         start, end = self.controller.drag_times(self.block, mode, dx, snapping)
         row = self.controller.geometry.row_at(event.scenePos().y())
-        if mode == "move" and row is not None and row.lane != self.block.lane:
+        group = self.controller.group_item_at(event.scenePos()) if mode == "move" and row is None \
+            else None
+        if group is not None:               # dropped on a seq's or par's bar: into it
+            self.controller.commit_into(self.block, group.group, start)
+        elif mode == "move" and row is not None and row.lane != self.block.lane:
             self.controller.commit_lane_move(self.block, start, row.lane)
         elif abs(dx) >= 1.0:
             self.controller.commit_drag(self.block, mode, start, end)

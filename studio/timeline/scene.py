@@ -14,6 +14,7 @@ from PySide6.QtWidgets import QGraphicsLineItem, QGraphicsRectItem, QGraphicsSce
 from core.authoring import block_edits as be
 from core.authoring.layout import MAIN, Block, Group, Section
 from core.authoring.palette import add_block, move_to_lane, new_behaviour, new_move
+from core.authoring.reorder import drop_block, drop_group, move_into
 from core.authoring.snapping import snap, snap_span
 from core.errors import ShowFaceError
 from studio.timeline.geometry import HEADER_W, RULER_H, VISEME_H, GROUP_ROW, Geometry
@@ -262,8 +263,8 @@ class TimelineScene(QGraphicsScene):
     def commit_drag(self, block: Block, mode: str, start: float, end: float) -> None:
         doc = self.session.doc
         try:
-            if mode == "move":
-                command = be.move_block(doc, block, start)
+            if mode == "move":     # past a neighbour in a seq: reorder, else a new begin
+                command = drop_block(doc, self.layout, block, start)
             else:
                 command = be.resize_block(doc, block, mode, start if mode == "start" else end)
         except ShowFaceError as exc:
@@ -293,7 +294,27 @@ class TimelineScene(QGraphicsScene):
 
     def commit_group_move(self, group: Group, dx: float) -> None:
         start = self._snap(group.start_ms + dx / self.geometry.px_per_ms, None, True)
-        if not self.session.push(be.move_node(self.session.doc, group.node, group.start_ms, start)):
+        try:
+            command = drop_group(self.session.doc, self.layout, group, start)
+        except ShowFaceError as exc:
+            self.session.tell(str(exc))
+            command = None
+        if not self.session.push(command):
+            self.schedule()
+
+    def group_item_at(self, pos, exclude=None) -> GroupItem | None:
+        """The group bar under a scene point (the innermost when bars overlap)."""
+        found = [i for i in self.items(pos) if isinstance(i, GroupItem) and i.group is not exclude]
+        return max(found, key=lambda i: i.group.depth, default=None)
+
+    def commit_into(self, block: Block, group: Group, start: float) -> None:
+        """A block dropped on a container's bar goes into that container."""
+        try:
+            command = move_into(self.session.doc, self.layout, block, group, start)
+        except ShowFaceError as exc:
+            self.session.tell(str(exc))
+            command = None
+        if not self.session.push(command):
             self.schedule()
 
     # ---- clicks on empty space: time, loop range, palette tool ------------------------------------
