@@ -1,4 +1,4 @@
-"""`showface eval realism|lipsync|timeliness|all`: thesis chapter 6 as measurements ShowFace runs
+"""`showface eval realism|lipsync|timeliness|transfer|all`: thesis chapter 6 as measurements ShowFace runs
 on itself. Each writes a report folder (report.md, report.json, PNG plots); progress goes to
 stderr when it is a terminal; a bad data folder is exit 2 with a message.
 """
@@ -127,6 +127,18 @@ def _timeliness(args) -> int:
     return 0
 
 
+def _transfer(args) -> int:
+    import json
+    from core.eval.transfer import format_table, transfer_table
+    data = _folder(args.data, "IMM data folder", "give the folder with NN-Kg.jpg and NN-Kg.asf")
+    if args.subjects is not None and args.subjects < 3:
+        raise ShowFaceError(f"--subjects {args.subjects}: need at least 3 people")
+    people = list(range(1, args.subjects + 1)) if args.subjects else None
+    rows = transfer_table(data, people)
+    print(json.dumps(rows, indent=1) if args.json else format_table(rows))
+    return 0
+
+
 def _all(args) -> int:
     from core.eval.lipsync import run_lipsync
     from core.eval.progress import scaled
@@ -182,6 +194,12 @@ def register(sub) -> None:
     t.add_argument("--sizes", help="comma-separated output sizes (default 256,512,1024)")
     t.add_argument("--quick", action="store_true", help="fewer frames, a shorter render")
     t.set_defaults(func=_timeliness)
+    tr = esub.add_parser("transfer", help="FTFs learned on some IMM people applied to others: "
+                         "feature error vs untransformed (issue 3's table)")
+    tr.add_argument("data", help="IMM face database folder (NN-Kg.jpg + NN-Kg.asf)")
+    tr.add_argument("--subjects", type=int, help="use the first N people (default: all)")
+    tr.add_argument("--json", action="store_true", help="print the rows as JSON")
+    tr.set_defaults(func=_transfer)
     a = esub.add_parser("all", help="all three, with the combined criteria table")
     a.add_argument("-o", "--output", required=True, help="report folder")
     a.add_argument("--imm", help="IMM folder (default ../shared/data/imm_face_db)")

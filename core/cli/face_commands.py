@@ -4,6 +4,7 @@ Feature inputs are features.json files or IMM .asf landmark files (read with cor
 """
 from __future__ import annotations
 
+import argparse
 import sys
 from pathlib import Path
 
@@ -53,6 +54,16 @@ def _detect(args) -> int:
     return 0
 
 
+def _fraction(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = -1.0
+    if not 0.0 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a fraction between 0 and 1")
+    return value
+
+
 def _learn(args) -> int:
     from core.face import ftf
     files = args.pairs
@@ -69,8 +80,10 @@ def _learn(args) -> int:
     state = args.state or Path(args.output).stem
     result = ftf.learn(pairs, state, from_state=args.from_state,
                        rigid=None if args.no_rigid else "similarity", scaling=args.scaling,
-                       combine=args.combine, models=[Path(a).stem for a in files[::2]],
-                       mirrored_pairs=mirrored)
+                       combine=args.combine,
+                       models=([args.model] * len(pairs) if args.model
+                               else [Path(a).stem for a in files[::2]]),
+                       mirrored_pairs=mirrored, lip_shape=args.lip_shape)
     ftf.save(result, args.output)
     print(f"{args.output}: FTF {args.from_state} -> {state} from {len(pairs)} model pair(s)"
           + (f" and {len(mirrored)} mirrored" if mirrored else ""))
@@ -139,6 +152,11 @@ def register(sub) -> None:
                        help="keep the model's head motion between its photos (not recommended)")
     learn.add_argument("--mirrored", nargs="+", metavar="SRC DST",
                        help="pairs of the mirror-image action (e.g. the other head turn)")
+    learn.add_argument("--model", metavar="NAME",
+                       help="all pairs show this one model person (e.g. two neutral photos)")
+    learn.add_argument("--lip-shape", type=_fraction, metavar="FRACTION",
+                       help="how much of the lips' own shape change and parting to keep "
+                       "(default 0.5 for an expression of one model person, else 1)")
     learn.set_defaults(func=_learn)
     app = fs.add_parser("apply", help="apply an FTF to a base photo and its features")
     app.add_argument("ftf")

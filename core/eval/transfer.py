@@ -20,7 +20,9 @@ ratio_mean is the mean over trials of error(transformed) / error(untransformed);
 is mean(error transformed) / mean(error untransformed). A trial is one (target, model set): with
 n_models = 1 every other person serves once as the model of every target; with n_models >=
 people - 1 it is leave-one-out (all others model each target); in between, `draws` random model
-sets per target. valid is the fraction of transformed feature sets that pass the geometric
+sets per target. A model person learns from both of his neutral photos (MODEL_NEUTRALS: IMM 1 and 5, each
+marked on its own) to the state; with one model person an expression's lips go through
+core.face.lip_prior (lip_shape overrides it). valid is the fraction of transformed feature sets that pass the geometric
 validity checks of §6.1.2.1 (core.eval.measures.geometric_validity, against the neutral face).
 """
 from __future__ import annotations
@@ -39,6 +41,9 @@ from core.face.imm import ANNOTATED_LINES, LIP_LINES, load_subject, subjects as 
 
 STATES = {"smile": 2, "turn_right": 3, "turn_left": 4, "expression": 6}
 STATE_KEYS = {2: "expr:smile", 3: "head:yaw-30", 4: "head:yaw+30", 6: "expr:free"}
+# a model person's neutral photos: frontal (1) and the same pose lit from the side (5), each
+# marked on its own; learning from both halves the model's marking noise (the target keeps 1)
+MODEL_NEUTRALS = (1, 5)
 ALIGNS = ("auto", "stable", "all")
 
 
@@ -68,7 +73,8 @@ def transfer_experiment(imm_dir: str | Path, state: int | str, n_models: int = 1
                         rigid: str | None = "similarity", scaling: str = "proportions",
                         symmetric: bool | None = None, mirror_turns: bool = True,
                         mode: str = "outline", align: str = "auto", draws: int = 3,
-                        seed: int = 0) -> dict:
+                        seed: int = 0, neutrals: tuple[int, ...] = MODEL_NEUTRALS,
+                        lip_shape: float | None = None) -> dict:
     """Run the experiment; returns ratios, mean errors and per-target ratios."""
     state = STATES.get(state, state) if isinstance(state, str) else state
     if state not in STATE_KEYS:
@@ -79,6 +85,8 @@ def transfer_experiment(imm_dir: str | Path, state: int | str, n_models: int = 1
     lines = lines or (LIP_LINES if state == 2 else ANNOTATED_LINES)
     on = alignment_lines(state, align)
     neutral = {p: load_subject(imm_dir, p, 1) for p in people}
+    model_neutral = {(p, k): neutral[p] if k == 1 else load_subject(imm_dir, p, k)
+                     for p in people for k in neutrals}
     moved = {p: load_subject(imm_dir, p, state) for p in people}
     # the other head turn of the same model people, mirrored, is a second sample of this one
     other = {3: 4, 4: 3}.get(state) if mirror_turns else None
@@ -97,14 +105,16 @@ def transfer_experiment(imm_dir: str | Path, state: int | str, n_models: int = 1
         e_u = feature_distance(neutral[t], moved[t], lines, align_lines=on, unit=unit,
                                   mode=mode)
         for ms in model_sets:
-            pairs = [(neutral[m], moved[m]) for m in ms]
+            pairs = [(model_neutral[m, k], moved[m]) for m in ms for k in neutrals]
+            names = [str(m) for m in ms for _ in neutrals]
             if method == "plain":
                 pred = plain_difference(pairs, neutral[t])
             else:
                 f = ftf_mod.learn(pairs, STATE_KEYS[state], rigid=rigid, scaling=scaling,
-                                  combine=combine, models=[str(m) for m in ms],
-                                  symmetric=symmetric,
-                                  mirrored_pairs=[(neutral[m], opposite[m]) for m in ms]
+                                  combine=combine, models=names, symmetric=symmetric,
+                                  lip_shape=lip_shape,
+                                  mirrored_pairs=[(model_neutral[m, k], opposite[m])
+                                                  for m in ms for k in neutrals]
                                   if opposite else None)
                 pred = ftf_mod.apply(f, neutral[t])
             e_t = feature_distance(pred, moved[t], lines, align_lines=on, unit=unit,
@@ -178,3 +188,38 @@ def image_transfer_experiment(imm_dir: str | Path, state: int | str,
                                     for k in rows[0][1]["regions"]},
             "regions_untransformed": {k: float(np.mean([r[2]["regions"][k] for r in rows]))
                                       for k in rows[0][2]["regions"]}}
+
+
+# the issue's cells: (state, model people) -> the bound on the ratio of summed errors
+ISSUE_BOUNDS = {("smile", 1): 0.75, ("turn_right", 1): 0.70, ("turn_left", 1): 0.70,
+                ("smile", 19): 0.70, ("turn_right", 19): 0.50, ("turn_left", 19): 0.50}
+
+
+def transfer_table(imm_dir: str | Path, subjects: list[int] | None = None) -> list[dict]:
+    """Every cell of ISSUE_BOUNDS, FIX and the plain-difference yardstick in the same run.
+    With fewer people, "19" means every other person (leave-one-out)."""
+    rows = []
+    for (state, n), bound in ISSUE_BOUNDS.items():
+        fix = transfer_experiment(imm_dir, state, n, subjects=subjects)
+        plain = transfer_experiment(imm_dir, state, n, subjects=subjects, method="plain")
+        rows.append({"state": state, "models": "one" if n == 1 else "all others",
+                     "people": fix["people"], "bound": bound,
+                     "fix_ratio_of_means": fix["ratio_of_means"],
+                     "fix_ratio_mean": fix["ratio_mean"],
+                     "plain_ratio_of_means": plain["ratio_of_means"],
+                     "plain_ratio_mean": plain["ratio_mean"],
+                     "error_untransformed": fix["error_untransformed"],
+                     "valid": fix["valid"], "met": fix["ratio_of_means"] <= bound})
+    return rows
+
+
+def format_table(rows: list[dict]) -> str:
+    out = ["FTF transfer on IMM (eq. 6.2 after similarity alignment, inter-ocular units):",
+           "transformed error / untransformed error, summed over trials (mean of per-trial ratios)",
+           f"{'state':11s} {'models':10s} {'fix':>15s} {'plain diff.':>15s} {'bound':>6s}  met"]
+    for r in rows:
+        out.append(f"{r['state']:11s} {r['models']:10s} "
+                   f"{r['fix_ratio_of_means']:6.3f} ({r['fix_ratio_mean']:.3f}) "
+                   f"{r['plain_ratio_of_means']:6.3f} ({r['plain_ratio_mean']:.3f}) "
+                   f"{r['bound']:6.2f}  {'yes' if r['met'] else 'NO'}")
+    return "\n".join(out)

@@ -33,6 +33,7 @@ from core import jsonfile
 from core.errors import ShowFaceError
 from core.face.align import face_frame, mirrored, remove_rigid_motion, swap_side
 from core.face.features import FaceFeatures, FeatureLine
+from core.face.lip_prior import ONE_PERSON_KEEP, damp_lip_shape
 from core.face.segments import corresponding_positions, sample_at
 
 # Feature groups whose mapping vectors scale with the size of the feature ("feature" scaling).
@@ -183,7 +184,8 @@ def learn(pairs: list[tuple[FaceFeatures, FaceFeatures]], state: str, *,
           from_state: str = "neutral", rigid: str | None = "similarity",
           scaling: str = "proportions", combine: str = "trimmed",
           models: list[str] | None = None, symmetric: bool | None = None,
-          mirrored_pairs: list[tuple[FaceFeatures, FaceFeatures]] | None = None) -> FTF:
+          mirrored_pairs: list[tuple[FaceFeatures, FaceFeatures]] | None = None,
+          lip_shape: float | None = None) -> FTF:
     """One FTF from one or many (source, destination) pairs, one pair per model person.
 
     scaling: how vectors follow the base's size beyond the face frame's IOD normalization
@@ -193,6 +195,9 @@ def learn(pairs: list[tuple[FaceFeatures, FaceFeatures]], state: str, *,
     symmetric (default: on except for head movements) averages each person's FTF with its
     mirror image. mirrored_pairs are pairs of the mirror-image action (for "head:yaw+30", the
     same models turning the other way): their mirrored FTFs join the combination as more samples.
+    lip_shape: the fraction of the lips' own shape change and parting kept
+    (core.face.lip_prior); default 0.5 for an expression learned from one model person (pairs
+    whose `models` names are all the same, e.g. two neutral photos of one person), else 1.
     """
     if not pairs:
         raise ShowFaceError("learning an FTF needs at least one (source, destination) pair")
@@ -206,8 +211,20 @@ def learn(pairs: list[tuple[FaceFeatures, FaceFeatures]], state: str, *,
                 for i, (s, d) in enumerate(mirrored_pairs or [])]
     if symmetric:
         singles = [symmetrized(f) for f in singles]
-    if len(singles) == 1:
-        return singles[0]
+    if lip_shape is None:
+        one_person = len(set(names)) == 1 and not mirrored_pairs
+        lip_shape = ONE_PERSON_KEEP if one_person and state.startswith("expr:") else 1.0
+    out = singles[0] if len(singles) == 1 else _combine(singles, state, from_state, scaling,
+                                                        combine)
+    if lip_shape < 1.0:
+        out.mapping = damp_lip_shape(out.source, out.mapping, lip_shape)
+    return out
+
+
+def _combine(singles: list[FTF], state: str, from_state: str, scaling: str,
+             combine: str) -> FTF:
+    """Several people's FTFs on one reference source, each scaled to the median person's
+    proportions, combined per point by a robust average."""
     ref = singles[0]
     # the averaged vectors are those of a person of median feature sizes
     sizes = {k: float(np.median([f.sizes[k] for f in singles if k in f.sizes]))
@@ -232,8 +249,8 @@ def learn(pairs: list[tuple[FaceFeatures, FaceFeatures]], state: str, *,
         {n: FeatureLine(_robust_mean(np.stack([m.lines[n].points for m in maps]), combine),
                         list(ref.source.lines[n].control)) for n in lines},
         {n: _robust_mean(np.stack([m.points[n] for m in maps]), combine) for n in points})
-    return FTF(state, source, mapping, from_state, [m for f in singles for m in f.models],
-               scaling, sizes)
+    models = list(dict.fromkeys(m for f in singles for m in f.models))  # a person once
+    return FTF(state, source, mapping, from_state, models, scaling, sizes)
 
 
 # --- applying ---------------------------------------------------------------------------------

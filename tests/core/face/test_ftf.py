@@ -35,7 +35,7 @@ def test_amount_zero_changes_nothing_exactly(people):
 
 def test_an_ftf_applied_to_its_own_model_gives_the_destination_up_to_head_motion(people):
     src, dst = people[1][1], people[1][2]
-    f = ftf.learn([(src, dst)], "expr:smile", symmetric=False, rigid=None)
+    f = ftf.learn([(src, dst)], "expr:smile", symmetric=False, rigid=None, lip_shape=1.0)
     out = ftf.apply(f, src)
     assert _max_diff(out, dst) < 1e-6
     # with the head motion removed it lands on dst moved back by that motion
