@@ -82,16 +82,21 @@ def run_sinks(program, generator, sinks, *, progress=None, cancelled=None, worke
 
 def render_to_file(source, character, out: str | Path, *, fps=None, size: int = 512,
                    generator: str = "fix", events=None, features_out: str | Path | None = None,
-                   progress=None, cancelled=None, workers: int | None = None) -> ExportResult:
+                   progress=None, cancelled=None, workers: int | None = None,
+                   utterances=None) -> ExportResult:
     """source: a path, FML text, a stream or a Document; character: a Character; fps: a number
-    or Fraction (29.97 is 30000/1001), default the story's."""
+    or Fraction (29.97 is 30000/1001), default the story's. utterances: the speech cache to
+    speak with (an UtteranceCache of the character's voice; a new one when None) — an
+    application that already spoke the story passes its own so the export has the same audio."""
     doc = reader_for(source).read()
     sink = sink_for_path(out)
     if getattr(sink, "needs_images", True) or features_out is not None:
         gen = make_generator(generator, character, size)
     else:  # sound or FAPs only: no frames to draw
         gen = SoundOnly(*output_size(*character.size, size))
-    program = build_program(doc, UtteranceCache(character.voice()), fps=fps, events=events)
+    if utterances is None:
+        utterances = UtteranceCache(character.voice())
+    program = build_program(doc, utterances, fps=fps, events=events)
     sinks = [sink]
     if features_out is not None:
         sinks.append(FeaturesJsonlSink(features_out, gen))
