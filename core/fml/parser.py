@@ -39,8 +39,13 @@ def schema() -> etree.RelaxNG:
 def parse(text: str | bytes, source: str | Path | None = None) -> m.Document:
     """Parse and validate FML text; raises ValidationError listing every problem found."""
     file = str(source) if source is not None else "<string>"
+    exact = True            # the text is the document's characters (the writer copies from it)
     if isinstance(text, bytes):
-        data, text = text, text.decode("utf-8", errors="replace")
+        data = text
+        try:
+            text = data.decode("utf-8")
+        except UnicodeDecodeError:
+            text, exact = data.decode("utf-8", errors="replace"), False
     else:
         data = _DECL_ENCODING.sub(r"\1", text, count=1).encode("utf-8")
     if len(data) > MAX_BYTES:
@@ -53,6 +58,8 @@ def parse(text: str | bytes, source: str | Path | None = None) -> m.Document:
         raise ValidationError(_syntax_problems(exc, file), file=file) from None
     builder = _Builder(smap, file)
     doc = builder.document(root)
+    # what the writer needs to give back the author's text (comments, layout) where nothing changed
+    smap.element_index, smap.exact = builder.index, exact
     doc.source = None if source is None else str(source)
     if not builder.problems and not schema().validate(root.getroottree()):
         # the builder checks the same structure with better messages; this is the safety net
