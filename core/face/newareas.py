@@ -195,10 +195,25 @@ def enhance_hidden_side(warped: np.ndarray, map_x: np.ndarray, map_y: np.ndarray
         if second_features is None:
             raise ShowFaceError("the second photo needs its features to be warped")
         second_warper = FixWarper(second_image, second_features, grid_step)
+    mask = stretch_mask(map_x, map_y, threshold)
+    lips = _lips_polygon(target)
+    if lips is not None:  # an opening mouth stretches too, but its inside is the in-mouth image's
+        mask = mask * (1 - np.minimum(1, 2 * mouth_mask(mask.shape, lips, 2.0)))
+    mask = mask[..., None]
+    if float(mask.max()) <= 0.01:  # nothing stretched: no second warp (a frame's worth)
+        return warped, mask[..., 0]
     second = second_warper.warp(target)
-    mask = stretch_mask(map_x, map_y, threshold)[..., None]
     out = warped.astype(np.float32) * (1 - mask) + second.astype(np.float32) * mask
     return np.clip(out + 0.5, 0, 255).astype(warped.dtype), mask[..., 0]
+
+
+def _lips_polygon(features: FaceFeatures) -> np.ndarray | None:
+    """The outer lip lines as one polygon (upper left to right, lower back), or None."""
+    L = features.lines
+    if "HighLipTop" not in L or "LowLipBottom" not in L:
+        return None
+    return np.concatenate([_sorted_line(L["HighLipTop"].points),
+                           _sorted_line(L["LowLipBottom"].points)[::-1]])
 
 
 # --- a base photo whose lips are already apart: split its mouth, do not stretch it ----------
@@ -209,6 +224,7 @@ def enhance_hidden_side(warped: np.ndarray, map_x: np.ndarray, map_y: np.ndarray
 # appeared: filled from the in-mouth image); a narrower one lets the lips cover the teeth.
 MIN_BASE_OPENING = 1.0  # px at the middle: below this the base mouth counts as closed
 _SPLIT_DEFAULT = 0.6    # when the opening shows no clear bright (teeth) band
+_SEAM_INSET = 0.5       # px: how far inside its marked edge a closed lip's meeting row is taken
 # the in-mouth image's rows shown in the band: below its upper teeth (cavity) to above its lower
 # teeth (the tongue's top), squeezed into the band, so even a narrow one gets the tongue's hint
 _CAVITY_FROM, _CAVITY_TO = 0.32, 0.84
@@ -294,9 +310,10 @@ def split_mouth_map(split: MouthSplit, target: FaceFeatures, map_x: np.ndarray,
     Y = np.arange(y0, y1, dtype=np.float64)[:, None]
     yt = np.interp(X, top[:, 0], top[:, 1])[None, :]
     yb = np.interp(X, bottom[:, 0], bottom[:, 1])[None, :]
+    # touching or crossed lips meet at their midline: no row between them, but the lips are
+    # still remapped below, so their pixels meet (the coarse grid alone left the teeth showing)
+    yt, yb = np.minimum(yt, (yt + yb) / 2), np.maximum(yb, (yt + yb) / 2)
     inside = (Y >= yt) & (Y <= yb)
-    if not inside.any():
-        return None
     sx = map_x[y0:y1, x0:x1].astype(np.float64)
     up, low = split.upper_line, split.lower_line
     ub, lb = np.interp(sx, up[:, 0], up[:, 1]), np.interp(sx, low[:, 0], low[:, 1])
@@ -308,6 +325,10 @@ def split_mouth_map(split: MouthSplit, target: FaceFeatures, map_x: np.ndarray,
                   np.where(Y > lower_start, lb - (yb - Y), ub + split.upper * base_h))
     block = map_y[y0:y1, x0:x1]
     new = np.where(inside, sy, block)
+    # closing lips meet with their own colour: the row at a marked inner line is half teeth
+    # (or dark), so as the teeth are covered the lips' inner edge is taken up to _SEAM_INSET
+    # px further inside each lip (none at the base's opening or wider, all when they touch)
+    closing = np.clip(1 - shown / np.maximum(base_h, 1e-6), 0, 1) * (base_h > 0)
     for line, inner, base_outer, base_inner, upper_lip in (
             (lip_t, yt, split.lip_top, ub, True), (lip_b, yb, split.lip_bottom, lb, False)):
         if line is None:
@@ -316,6 +337,8 @@ def split_mouth_map(split: MouthSplit, target: FaceFeatures, map_x: np.ndarray,
         a, b = (yo, inner) if upper_lip else (inner, yo)
         lip = (Y >= a) & (Y <= b) & (b - a > 0.5) & ~inside
         bo = np.interp(sx, base_outer[:, 0], base_outer[:, 1])
+        inset = closing * np.minimum(_SEAM_INSET, np.abs(base_inner - bo) / 3)
+        base_inner = base_inner - inset if upper_lip else base_inner + inset
         ba, bb = (bo, base_inner) if upper_lip else (base_inner, bo)
         f = (Y - a) / np.maximum(b - a, 1e-6)
         new = np.where(lip, ba + f * (bb - ba), new)

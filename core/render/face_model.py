@@ -19,7 +19,7 @@ import numpy as np
 
 from core.face import ftf as ftf_module
 from core.face.features import FaceFeatures
-from core.face.newareas import MIN_BASE_OPENING, fill_mouth, stretch_mask
+from core.face.newareas import fill_mouth
 from core.face.warp import FixWarper
 from core.fml.state import FaceState
 from core.render import fap_semantics
@@ -69,8 +69,7 @@ class FaceModel:
         # the in-mouth image) and the lips close at rest while talking; else fill_mouth paints
         # an opened mouth here
         self._fill = self._warper.mouth is None
-        self._close = (np.zeros_like(self._base_points) if self._fill
-                       else _flat(close_lips(features), features) - self._base_points)
+        self._closable = not self._fill and mouth_opening(features) > 0
 
     def _second_photo(self, character, w: int, h: int, step: int):
         """A warper of the character's second (profile) photo on the same region, or None: it
@@ -102,7 +101,7 @@ class FaceModel:
         viseme (the plain sum of weights) made the demo talk with a mouth narrower than its
         smile at rest (its library opens A 2.6 px, the photo 7); closing by how little a viseme
         opened on its models also closed the lips on n, t, d and s, which lips do not do."""
-        return LIP_CLOSING.get(viseme, 0.0) if self._close.any() else 0.0
+        return LIP_CLOSING.get(viseme, 0.0) if self._closable else 0.0
 
     def _calibration(self, head: str, term: str) -> np.ndarray:
         """How the head turn's displacement changes when `term` is applied at full amount:
@@ -133,9 +132,8 @@ class FaceModel:
                 semantic += amount * self._delta(key, kind, name)
         # the visemes were learned from closed-mouth neutral faces: on a photo whose lips are
         # apart, the closed ones (m/p/b) close them (see _closing); at rest it is the photo
-        talk = min(1.0, sum(w * self._closing(v) for v, w in state.visemes.items()
-                            if v != "NULL" and w > 0))
-        pts = self._base_points + semantic + talk * self._close
+        talk = sum(w * self._closing(v) for v, w in state.visemes.items() if v != "NULL" and w > 0)
+        pts = self._base_points + semantic
         for key, amount in lib_terms:
             pts = pts + amount * self._disp[key]
         head_left = dict(state.head)
@@ -150,8 +148,11 @@ class FaceModel:
             pts = pts + (abs(angle) / deg) * turn
             head_left.pop(axis)
         out = _unflat(pts, self.features)
-        if not self._fill and talk:
-            _keep_apart(out, MIN_BASE_OPENING)
+        if talk > 0:
+            # closed at last: whatever gap the mix leaves (the m FTF's own, a smile's) is shut
+            # by the closing share, so a sealed m is 0 px; lips that crossed meet instead
+            out = close_lips(out, min(1.0, talk / LIP_SEAL))
+            _keep_apart(out, 0.0)
         rest = {k: v for k, v in head_left.items() if v}
         if rest or state.faps:
             out = fap_semantics.target_features(out, self.frame, {}, {}, rest, state.faps)
@@ -164,14 +165,10 @@ class FaceModel:
         local = target.transformed(lambda p: p - np.array([x0, y0]))
         if self._second is None:
             return self._warper.warp(local)
-        # where the base photo is stretched, take the second photo warped alike
-        mx, my = self._warper.backward_map(local)
-        patch = cv2.remap(self._crop, mx, my, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-        mask = stretch_mask(mx, my)[..., None]
-        if float(mask.max()) > 0.01:
-            second = self._second.warp(local).astype(np.float32)
-            patch = np.clip(patch * (1 - mask) + second * mask + 0.5, 0, 255).astype(np.uint8)
-        return patch
+        # where the base photo is stretched, the second photo warped alike; then, as warp()
+        # does, the newly appeared band of a mouth the photo shows open (fill=False: a closed
+        # base's mouth is filled on the whole frame by render)
+        return self._warper.render(local, fill=not self._fill, enhance=self._second)
 
     def _fills(self, target: FaceFeatures) -> bool:
         return self._fill and mouth_opening(target) >= 1.0
@@ -238,13 +235,18 @@ def _load_library(character, features) -> dict:
 # Visemes (thesis Table 4-1) that bring the lips together: m (p, b, m) presses them; v (f, v)
 # puts the lower lip to the upper teeth.
 LIP_CLOSING = {"m": 1.0, "v": 1.0}
+# the closing share from which the lips are sealed: the viseme track fades each run over up to
+# two frames, so a one- or two-frame m never reaches weight 1 (0.83 at 25 fps) though the lips
+# stay shut for the whole stop; a neighbour's share (<= 0.5) only half closes them
+LIP_SEAL = 0.75
 CHIN_FOLLOWS = 0.5  # of the lower lip's middle motion: closing lips raise the jaw only partly
 
 
-def close_lips(features: FaceFeatures) -> FaceFeatures:
-    """The base with its lips closed: the inner lip lines (HighLipBottom, LowLipTop) meet at
+def close_lips(features: FaceFeatures, amount: float = 1.0) -> FaceFeatures:
+    """The face with its lips closed: the inner lip lines (HighLipBottom, LowLipTop) meet at
     their common midline, each point moving half the gap at its x (none where they touch);
-    the lower outer lip (LowLipBottom) follows the lower inner lip's motion, the chin part of it."""
+    the lower outer lip (LowLipBottom) follows the lower inner lip's motion, the chin part of it.
+    amount (0..1): that share of the way (1: touching)."""
     out = features.copy()
     top, bottom = out.lines.get("HighLipBottom"), out.lines.get("LowLipTop")
     if top is None or bottom is None:
@@ -253,9 +255,10 @@ def close_lips(features: FaceFeatures) -> FaceFeatures:
     bx, by = fap_semantics._sorted_xy(bottom.points.copy())
     gap_top = np.maximum(np.interp(top.points[:, 0], bx, by) - top.points[:, 1], 0.0)
     gap_bottom = np.maximum(bottom.points[:, 1] - np.interp(bottom.points[:, 0], tx, ty), 0.0)
-    top.points[:, 1] += gap_top / 2
-    bottom.points[:, 1] -= gap_bottom / 2
-    ox, oy = bx, -np.maximum(by - np.interp(bx, tx, ty), 0.0) / 2  # the lower lip's motion by x
+    top.points[:, 1] += amount * gap_top / 2
+    bottom.points[:, 1] -= amount * gap_bottom / 2
+    # the lower lip's motion by x
+    ox, oy = bx, -amount * np.maximum(by - np.interp(bx, tx, ty), 0.0) / 2
     low = out.lines.get("LowLipBottom")
     if low is not None:  # zero beyond the inner lip's ends (the corners)
         low.points[:, 1] += np.interp(low.points[:, 0], ox, oy, left=0.0, right=0.0)
@@ -266,9 +269,8 @@ def close_lips(features: FaceFeatures) -> FaceFeatures:
 
 def _keep_apart(f: FaceFeatures, least: float) -> None:
     """In place: the inner lips of `f` at least `least` px apart between the corners, each
-    side moving half of what is missing. The split warp of an open base mouth
-    (core.face.newareas.split_mouth_map) draws a closed mouth from an opening at least a pixel
-    row tall; crossed or touching lips there showed the photo's teeth for a frame."""
+    side moving half of what is missing (least 0: never crossed; the talking m and v mixes can
+    push the lower lip past the upper one, and crossed lines are no face's)."""
     top, bottom = f.lines.get("HighLipBottom"), f.lines.get("LowLipTop")
     if top is None or bottom is None:
         return

@@ -31,12 +31,14 @@ def test_the_demo_base_has_its_lips_apart_and_the_warp_shows_its_own_mouth(model
 def test_m_closes_the_lips_and_open_visemes_open_beyond_the_photo(model):
     base = mouth_opening(model.features)
     m = _opening(model, {"m": 1.0})
-    assert m < 1.5 < base  # was 7.1 px: the m FTF adds ~0 to an open base
-    assert _opening(model, {"v": 1.0}) < 1.5
+    assert m == pytest.approx(0.0, abs=0.05) and base > 5  # the lips touch (was 7.1, then 1 px)
+    assert _opening(model, {"v": 1.0}) == pytest.approx(0.0, abs=0.05)
     for v in ("A", "a", "e", "o"):
         assert _opening(model, {v: 1.0}) > 1.2 * base, v
-    # halfway into an m the lips are halfway closed
-    assert m < _opening(model, {"m": 0.5}) < base
+    # an m the viseme track fades in (0.83 of a two-frame run at 25 fps) is sealed too
+    assert _opening(model, {"m": 0.83, "A": 0.17}) == pytest.approx(0.0, abs=0.05)
+    # a neighbour's share only partly closes them
+    assert 0.5 < _opening(model, {"m": 0.4, "A": 0.6}) < base
 
 
 def test_no_talking_is_the_photo_exactly(model):
@@ -68,7 +70,7 @@ def test_a_closed_mouth_base_is_unaffected(demo, imm):
     f = load_asf(imm / "01-1m.asf", size=(img.shape[1], img.shape[0]))
     assert mouth_split(img, f) is None
     model = FaceModel(demo, img, f)
-    assert model._fill and not model._close.any()
+    assert model._fill and not model._closable
     state = FaceState(0, visemes={"m": 0.7, "A": 0.3})
     want = model._base_points + 0.7 * model._disp["viseme:m"] + 0.3 * model._disp["viseme:A"]
     assert model.target(state).all_points() == pytest.approx(want, abs=1e-9)
@@ -79,13 +81,11 @@ def test_touching_lips_are_unaffected(demo, model):
     f.lines["LowLipTop"].points = f.lines["HighLipBottom"].points.copy()
     assert np.array_equal(close_lips(f).all_points(), f.all_points())
     closed = FaceModel(demo, model.image, f)
-    assert closed._fill and not closed._close.any()
+    assert closed._fill and not closed._closable
 
 
-def test_talking_lips_never_cross_on_an_open_base(model):
-    # the split warp draws a closed mouth from an opening a pixel row tall; crossed lips showed
-    # the photo's teeth
-    for state in ({"v": 1.0}, {"m": 1.0}, {"m": 0.6, "v": 0.4}):
+def test_talking_lips_meet_and_never_cross_on_an_open_base(model):
+    for state in ({"v": 1.0}, {"m": 1.0}, {"m": 0.6, "v": 0.4}, {"m": 0.8, "e": 0.2}):
         t = model.target(FaceState(0, visemes=state))
         top, low = t.lines["HighLipBottom"].points, t.lines["LowLipTop"].points
         lo, hi = top[:, 0].min(), top[:, 0].max()  # the middle half (the corners meet)
@@ -93,4 +93,5 @@ def test_talking_lips_never_cross_on_an_open_base(model):
         order_t, order_l = np.argsort(top[:, 0]), np.argsort(low[:, 0])
         gap = (np.interp(x, low[order_l, 0], low[order_l, 1])
                - np.interp(x, top[order_t, 0], top[order_t, 1]))
-        assert gap.min() > 0.5, state
+        assert gap.min() > -0.05, state  # touching, not crossed
+        assert np.median(gap) < 0.3, state
