@@ -123,6 +123,20 @@ def _mix(base: FaceFeatures, patterns: list[FaceFeatures], weights: np.ndarray) 
     return out
 
 
+def _paired(fix, remap, reps: int) -> dict:
+    """fix() and remap() interleaved `reps` times (load from other processes falls on both
+    alike): wall and process-CPU milliseconds of each call. CPU time is what the work costs,
+    whatever else the machine runs; wall time is what a viewer waits."""
+    out = {k: [] for k in ("fix", "remap", "fix_cpu", "remap_cpu")}
+    for k in range(reps):
+        for name, fn in (("fix", lambda: fix(k)), ("remap", remap)):
+            t0, c0 = time.perf_counter(), time.process_time()
+            fn()
+            out[name].append((time.perf_counter() - t0) * 1e3)
+            out[name + "_cpu"].append((time.process_time() - c0) * 1e3)
+    return {k: np.array(v) for k, v in out.items()}
+
+
 def _median_ms(fn, reps: int) -> float:
     times = []
     for _ in range(reps):
@@ -150,15 +164,16 @@ def run(quick: bool = False) -> dict:
     full_map = np.ascontiguousarray(np.stack([mx, my], -1))
     remap = lambda: cv2.remap(image, full_map, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
     remap()
-    # interleaved, so that load from other processes falls on both alike
-    fix_times, remap_times = [], []
-    for k in range(reps):
-        fix_times.append(_median_ms(lambda: warper.warp(mixes[k]), 1))
-        remap_times.append(_median_ms(remap, 1))
+    t = _paired(lambda k: warper.warp(mixes[k]), remap, reps)
+    fix_times, remap_times = t["fix"], t["remap"]
     fix_ms, remap_ms = float(np.median(fix_times)), float(np.median(remap_times))
     # each frame against the remap right after it: robust to other processes' load phases
     paired = float(np.median(np.array(fix_times) / np.array(remap_times)))
     best = min(fix_times) / min(remap_times)
+    cpu = float(np.median(t["fix_cpu"]) / max(np.median(t["remap_cpu"]), 1e-9))
+    # the warp remaps only the box where the field can move pixels; its share of the image
+    y0, y1, x0, x1 = warper._region_maps(mixes[-1])[1]
+    share = (y1 - y0) * (x1 - x0) / float(h * w)
     it = iter(range(10 ** 9))
 
     # piecewise affine on the same points (image corners and edge midpoints pinned)
@@ -204,14 +219,56 @@ def run(quick: bool = False) -> dict:
         "fix_over_remap_best": round(best, 2),
         "fix_over_remap_median": round(paired, 2),
         "piecewise_affine_over_fix": round(pa_ms / fix_ms, 1),
+        "fix_over_remap_cpu": round(cpu, 2),
         "goal_fix_within_3x_remap": bool(best <= 3),
+        "fix_remapped_share": round(share, 3),
         "load_average_1min": round(os.getloadavg()[0], 2),
         "cpus": os.cpu_count(),
         "landing_error_px_mean": round(float(errs.mean()), 3),
         "landing_error_px_p95": round(float(np.percentile(errs, 95)), 3),
     }
+    result.update(whole_photo_ratio(reps))
     result.update(compare_generators(quick))
     return result
+
+
+def whole_photo_ratio(reps: int) -> dict:
+    """FIX against a bare remap on an IMM photo (640×480) whose face fills it, so that the
+    warp's box is the whole image: the ratio without the gain of remapping only the face.
+    A learned smile and turn at random amounts, paired frame by frame. Empty without IMM."""
+    from core.face import ftf as ftf_mod
+    from core.face.imm import imm_path, load_asf, subjects
+    from core.paths import shared_data
+
+    folder = shared_data() / "imm_face_db"
+    people = subjects(folder) if folder.is_dir() else []
+    if len(people) < 3:
+        return {}
+    base_id, models = people[0], people[1:3]
+    base = load_asf(imm_path(folder, base_id, 1))
+    img = _imm_photo(imm_path(folder, base_id, 1))
+    learned = [ftf_mod.learn([(load_asf(imm_path(folder, m, 1)), load_asf(imm_path(folder, m, k)))
+                              for m in models], key) for k, key in ((2, "smile"), (3, "turn"))]
+    rng = np.random.default_rng(11)
+    targets = [ftf_mod.apply_mix(base, [(f, float(a)) for f, a in zip(learned, rng.uniform(0, 1, 2))])
+               for _ in range(reps)]
+    warper = FixWarper(img, base)
+    warper.warp(targets[0])
+    mx, my = warper.backward_map(targets[-1])
+    full_map = np.ascontiguousarray(np.stack([mx, my], -1))
+    remap = lambda: cv2.remap(img, full_map, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    remap()
+    t = _paired(lambda k: warper.warp(targets[k]), remap, reps)
+    fix_times, remap_times = t["fix"], t["remap"]
+    y0, y1, x0, x1 = warper._region_maps(targets[-1])[1]
+    return {"imm_fix_frame_ms": round(float(np.median(fix_times)), 3),
+            "imm_bare_remap_ms": round(float(np.median(remap_times)), 3),
+            "imm_fix_over_remap_median": round(float(np.median(np.array(fix_times)
+                                                               / np.array(remap_times))), 2),
+            "imm_fix_over_remap_best": round(min(fix_times) / min(remap_times), 2),
+            "imm_fix_over_remap_cpu": round(float(np.median(t["fix_cpu"])
+                                                  / max(np.median(t["remap_cpu"]), 1e-9)), 2),
+            "imm_fix_remapped_share": round((y1 - y0) * (x1 - x0) / float(img.shape[0] * img.shape[1]), 3)}
 
 
 def _imm_photo(path):

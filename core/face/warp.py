@@ -19,6 +19,8 @@ target points spread by K → folds smoothed away → upsampled → one cv2.rema
 """
 from __future__ import annotations
 
+import threading
+
 import cv2
 import numpy as np
 import scipy.sparse as sp
@@ -35,6 +37,9 @@ FIXED_POINT_STEPS = 6
 NEWTON_STEPS = 3
 TARGET_CORRECTIONS = 2
 PRUNE = 2e-3
+# grid cells around the moving nodes that the per-frame box adds to the frame's largest
+# displacement (the bilinear reach, the fixed point's overshoot, the fold smoothing's 5x5 blur)
+BOX_MARGIN = 4
 
 
 def feature_layout(features: FaceFeatures) -> dict[str, slice]:
@@ -250,7 +255,12 @@ def bilinear(field: np.ndarray, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
 
 
 class FixWarper:
-    """Warps one base image to any target features of the same structure."""
+    """Warps one base image to any target features of the same structure.
+
+    Per frame only the grid box where the field can be non-zero is computed (the nodes that
+    have pruned weights, widened by the frame's largest displacement), and only its pixels are
+    remapped: elsewhere the map is the identity and the image is copied.
+    """
 
     def __init__(self, image: np.ndarray, features: FaceFeatures, grid_step: int = 8,
                  mouth_image: np.ndarray | None = None):
@@ -265,13 +275,12 @@ class FixWarper:
         h, w = image.shape[:2]
         self.size = (w, h)
         self.base_points = features.all_points()
-        self.guard = TargetGuard(features, feature_layout(features))
+        self._layout = feature_layout(features)
+        self.guard = TargetGuard(features, self._layout)
         self.W, self.K, (gh, gw) = build_weights(features, self.size, self.grid_step)
-        # the exactness correction fills W in: for a small grid a dense product is the faster
-        self._W = _product_form(self.W)
         K = self.K.copy()
         K[np.abs(K) < PRUNE] = 0.0  # a 25 px miss spread by under 0.05 px is dropped
-        self._K = _product_form(sp.csr_matrix(K))
+        Kp = sp.csr_matrix(K)
         self.grid_shape = (gh, gw)
         s = self.grid_step
         gx = (np.arange(gw) - 1 + 0.5) * s - 0.5
@@ -280,37 +289,96 @@ class FixWarper:
         # coarse index of a pixel position: (x + 0.5)/s - 0.5 + 1
         self._to_index = (np.float32(1.0 / s), np.float32(0.5 / s + 0.5))
         self._index_nodes = self._nodes * self._to_index[0] + self._to_index[1]
+        # the nodes a displacement can move: outside them W and K rows are zero after pruning
+        moving = ((np.diff(self.W.indptr) > 0) | (np.diff(Kp.indptr) > 0)).reshape(gh, gw)
+        rows, cols = np.nonzero(moving)
+        if len(rows):
+            self._support = (int(rows.min()), int(rows.max()) + 1, int(cols.min()), int(cols.max()) + 1)
+        else:
+            self._support = (0, 0, 0, 0)
+        r0, r1, c0, c1 = self._support
+        box_rows = (np.arange(r0, r1)[:, None] * gw + np.arange(c0, c1)[None, :]).ravel()
+        # the products on the support box, in the faster form (dense when filled in)
+        self._W_box = _product_form(self.W[box_rows])
+        self._K_box = _product_form(Kp[box_rows])
+        # the identity map on the upsampled grid: the image and one ring of cells around it
+        self._ident = np.stack(np.meshgrid(np.arange(gw * s, dtype=np.float32) - s,
+                                           np.arange(gh * s, dtype=np.float32) - s), -1)
+        self._buffers = threading.local()  # one full-resolution map per thread, reused
         # lips already apart in the base: its mouth's inside is split, not stretched
         self.mouth = mouth_split(self.image, features)
         self.mouth_image = mouth_image
 
+    # --- the coarse field ----------------------------------------------------------------
+    def _displacements(self, target: FaceFeatures) -> np.ndarray:
+        return self.guard(displacements(self.features, target))
+
     def forward_field(self, target: FaceFeatures, d: np.ndarray | None = None) -> np.ndarray:
         """Base-side coarse displacement F (gh, gw, 2): where each base point goes."""
         if d is None:
-            d = self.guard(displacements(self.features, target))
-        return (self._W @ d.astype(np.float32)).reshape(*self.grid_shape, 2)
+            d = self._displacements(target)
+        r0, r1, c0, c1 = self._support
+        F = np.zeros((*self.grid_shape, 2), np.float32)
+        F[r0:r1, c0:c1] = (self._W_box @ d.astype(np.float32)).reshape(r1 - r0, c1 - c0, 2)
+        return F
 
-    def _sample_at(self, F: np.ndarray, B: np.ndarray) -> np.ndarray:
+    def _box(self, d: np.ndarray, F_support: np.ndarray, target: FaceFeatures
+             ) -> tuple[int, int, int, int]:
+        """The grid box this frame's backward field can be non-zero in: the support widened by
+        the largest displacement (the fixed point samples that far) and a few cells for the
+        bilinear reach and the fold smoothing, and holding the target's lips (the mouth split
+        rewrites the map there)."""
+        gh, gw = self.grid_shape
+        r0, r1, c0, c1 = self._support
+        if r1 <= r0:
+            return 0, 0, 0, 0
+        reach = max(float(np.abs(F_support).max(initial=0.0)), float(np.abs(d).max(initial=0.0)))
+        m = BOX_MARGIN + int(np.ceil(reach / self.grid_step))
+        r0, r1, c0, c1 = max(r0 - m, 0), min(r1 + m, gh), max(c0 - m, 0), min(c1 + m, gw)
+        lips = [line.points for name, line in target.lines.items() if "Lip" in name]
+        if lips:
+            lo, hi = np.concatenate(lips).min(0), np.concatenate(lips).max(0)
+            (lc0, lr0), (lc1, lr1) = ((lo + 0.5) / self.grid_step).astype(int), \
+                ((hi + 0.5) / self.grid_step).astype(int) + 3
+            r0, r1 = max(min(r0, lr0), 0), min(max(r1, lr1), gh)
+            c0, c1 = max(min(c0, lc0), 0), min(max(c1, lc1), gw)
+        return r0, r1, c0, c1
+
+    @staticmethod
+    def _sample(F: np.ndarray, index: np.ndarray, B: np.ndarray, scale: np.float32,
+                at: np.ndarray) -> np.ndarray:
         """F at the points x + B(x) of the coarse grid (cv2.remap: to 1/32 of a cell)."""
-        at = self._index_nodes + B * self._to_index[0]
+        cv2.scaleAdd(B, float(scale), index, dst=at)
         return cv2.remap(F, at, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 
-    def _newton(self, F: np.ndarray, B: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+    def _newton(self, F: np.ndarray, B: np.ndarray, nodes: np.ndarray, xy: np.ndarray,
+                origin: np.ndarray) -> np.ndarray:
         """Newton steps on s + F(s) = x at the nodes (a boolean grid) where the fixed point has
         not converged: it converges slowly, or diverges, where the warp stretches (an opening
-        mouth, a turned head's appearing side)."""
+        mouth, a turned head's appearing side). xy: the nodes' pixel positions; origin: the
+        box's first grid index (x, y)."""
         g = 1.0 / self.grid_step
-        dFx_dy, dFx_dx = np.gradient(F[..., 0])
-        dFy_dy, dFy_dx = np.gradient(F[..., 1])
-        J = np.stack([1 + dFx_dx * g, dFx_dy * g, dFy_dx * g, 1 + dFy_dy * g], -1).astype(np.float32)
         scale, shift = self._to_index
-        x = self._nodes[nodes]
+        x = xy[nodes]
         b = B[nodes]
         limit = 2.0 * self.grid_step
+        # the Jacobian only where the steps can sample it: each step moves at most `limit`
+        # (2 cells), central differences need a node more
+        at = (x + b) * scale + shift - origin
+        reach = int(np.ceil(NEWTON_STEPS * limit * scale)) + 2
+        lo = np.maximum(np.floor(at.min(0)).astype(int) - reach, 0)
+        hi = np.minimum(np.floor(at.max(0)).astype(int) + reach + 2, [F.shape[1], F.shape[0]])
+        Fl = F[lo[1]:hi[1], lo[0]:hi[0]]
+        dFx_dy, dFx_dx = np.gradient(Fl[..., 0])
+        dFy_dy, dFy_dx = np.gradient(Fl[..., 1])
+        # F and its Jacobian side by side: one interpolation a step
+        FJ = np.concatenate([Fl, 1 + dFx_dx[..., None] * g, dFx_dy[..., None] * g,
+                             dFy_dx[..., None] * g, 1 + dFy_dy[..., None] * g], -1).astype(np.float32)
+        start = origin + lo.astype(np.float32)
         for _ in range(NEWTON_STEPS):
-            at = (x + b) * scale + shift
-            r = b + bilinear(F, at[:, 0], at[:, 1])
-            j = bilinear(J, at[:, 0], at[:, 1])
+            at = (x + b) * scale + shift - start
+            fj = bilinear(FJ, at[:, 0], at[:, 1])
+            r, j = b + fj[:, :2], fj[:, 2:]
             det = j[:, 0] * j[:, 3] - j[:, 1] * j[:, 2]
             ok = det > 0.05
             det = np.where(ok, det, 1.0)
@@ -322,40 +390,105 @@ class FixWarper:
         B[nodes] = b
         return B
 
-    def coarse_backward(self, target: FaceFeatures) -> np.ndarray:
-        """Destination-side coarse backward displacement B: x + B(x) is the source point."""
-        d = self.guard(displacements(self.features, target))
-        F = self.forward_field(target, d)
+    def _backward_box(self, target: FaceFeatures):
+        """(B, box): the destination-side coarse backward displacement on the grid box
+        (r0, r1, c0, c1); x + B(x) is the source point, and B is zero outside the box."""
+        d = self._displacements(target)
+        r0, r1, c0, c1 = self._support
+        Fs = (self._W_box @ d.astype(np.float32)).reshape(r1 - r0, c1 - c0, 2)
+        box = self._box(d, Fs, target)
+        b0, b1, a0, a1 = box
+        if b1 <= b0 or a1 <= a0:
+            return np.zeros((0, 0, 2), np.float32), box
+        F = np.zeros((b1 - b0, a1 - a0, 2), np.float32)
+        F[r0 - b0:r1 - b0, c0 - a0:c1 - a0] = Fs
+        scale, shift = self._to_index
+        origin = np.array([a0, b0], np.float32)
+        index = np.ascontiguousarray(self._index_nodes[b0:b1, a0:a1] - origin)
+        at = np.empty_like(F)
         B = -F
         for _ in range(FIXED_POINT_STEPS):  # cv2.remap: fast, to a quarter pixel
-            B = -self._sample_at(F, B)
-        Fs = self._sample_at(F, B)
-        miss = np.abs(B + Fs).max(-1)
-        B = -Fs
-        if miss.max() > 0.5:  # not converging here: Newton (the correction below is exact)
-            B = self._newton(F, B, miss > 0.5)
+            B = -self._sample(F, index, B, scale, at)
+        Fb = self._sample(F, index, B, scale, at)
+        r = np.abs(B + Fb)
+        B = -Fb
+        slow = (r[..., 0] > 0.5) | (r[..., 1] > 0.5)
+        if slow.any():  # not converging here: Newton (the correction below is exact)
+            B = self._newton(F, B, slow, self._nodes[b0:b1, a0:a1], origin)
         # the coarse B misses sharp changes between close features: spread the misses at the
         # target points (K is built at the base points, close enough to correct in two steps)
-        scale, shift = self._to_index
         want = -d.astype(np.float32)
-        qi = ((self.base_points + d) * scale + shift).astype(np.float32)
+        qi = ((self.base_points + d) * scale + shift).astype(np.float32) - origin
         for _ in range(TARGET_CORRECTIONS):
             got = bilinear(B, qi[:, 0], qi[:, 1])
-            B = B + (self._K @ (want - got)).reshape(B.shape)
-        return untangle(B, self.grid_step)
+            B[r0 - b0:r1 - b0, c0 - a0:c1 - a0] += (self._K_box @ (want - got)).reshape(Fs.shape)
+        return untangle(B, self.grid_step), box
 
-    def _maps(self, target: FaceFeatures):
-        """(map, gap): the backward map (h, w, 2) at full resolution, and the newly appeared band
-        (MouthGap) of an opening mouth that the base already showed open (None: none)."""
-        absolute = self._nodes + self.coarse_backward(target)
-        gh, gw = self.grid_shape
+    def coarse_backward(self, target: FaceFeatures) -> np.ndarray:
+        """Destination-side coarse backward displacement B (gh, gw, 2): x + B(x) is the source
+        point."""
+        Bb, (b0, b1, a0, a1) = self._backward_box(target)
+        B = np.zeros((*self.grid_shape, 2), np.float32)
+        B[b0:b1, a0:a1] = Bb
+        return B
+
+    # --- the full-resolution map and the remap -------------------------------------------
+    def _buffer(self) -> tuple[np.ndarray, list]:
+        """This thread's map on the upsampled grid ((gh s, gw s, 2): the image and one ring of
+        cells), the identity outside `dirty` (y0, y1, x0, x1 in its pixels)."""
+        buf = getattr(self._buffers, "map", None)
+        if buf is None:
+            buf = self._buffers.map = self._ident.copy()
+            self._buffers.dirty = [0, 0, 0, 0]
+        return buf, self._buffers.dirty
+
+    def _region_maps(self, target: FaceFeatures):
+        """(map, region, gap): the backward map (h, w, 2) at full resolution (a view of this
+        thread's buffer, valid until its next frame), the pixel region (y0, y1, x0, x1) outside
+        which it is the identity, and the newly appeared band (MouthGap) of an opening mouth
+        that the base already showed open (None: none)."""
+        Bb, (b0, b1, a0, a1) = self._backward_box(target)
         s = self.grid_step
-        full = cv2.resize(absolute, (gw * s, gh * s), interpolation=cv2.INTER_LINEAR)
+        gh, gw = self.grid_shape
+        buf, dirty = self._buffer()
+        Y0, Y1, X0, X1 = b0 * s, b1 * s, a0 * s, a1 * s  # grid node i covers pixels [i s, i s + s)
+        py0, py1, px0, px1 = dirty
+        if py1 > py0 and not (Y0 <= py0 and py1 <= Y1 and X0 <= px0 and px1 <= X1):
+            buf[py0:py1, px0:px1] = self._ident[py0:py1, px0:px1]
+        if Y1 > Y0 and X1 > X0:
+            cv2.resize(self._nodes[b0:b1, a0:a1] + Bb, (X1 - X0, Y1 - Y0), dst=buf[Y0:Y1, X0:X1],
+                       interpolation=cv2.INTER_LINEAR)
+            # resize clamps in the outer half cell: at an inner box edge, where B is zero, the
+            # map there is the identity (at the grid's edge the full grid clamps alike)
+            e = s // 2
+            for inner, sl in ((b0 > 0, np.s_[Y0:Y0 + e, X0:X1]), (b1 < gh, np.s_[Y1 - e:Y1, X0:X1]),
+                              (a0 > 0, np.s_[Y0:Y1, X0:X0 + e]), (a1 < gw, np.s_[Y0:Y1, X1 - e:X1])):
+                if inner and e:
+                    buf[sl] = self._ident[sl]
+        dirty[:] = [Y0, Y1, X0, X1]
         w, h = self.size
-        m = full[s:s + h, s:s + w]
+        m = buf[s:s + h, s:s + w]
+        region = (max(Y0 - s, 0), min(Y1 - s, h), max(X0 - s, 0), min(X1 - s, w))
         gap = None if self.mouth is None else split_mouth_map(self.mouth, target, m[..., 0],
                                                                m[..., 1])
+        return m, region, gap
+
+    def _maps(self, target: FaceFeatures):
+        """(map, gap): the backward map (h, w, 2) at full resolution (this thread's buffer),
+        and the newly appeared band (MouthGap), as _region_maps."""
+        m, _, gap = self._region_maps(target)
         return m, gap
+
+    def _remap(self, m: np.ndarray, region: tuple[int, int, int, int]) -> np.ndarray:
+        """The base remapped by m inside region, copied outside (where m is the identity).
+        Fixed-point maps (CV_16SC2): what cv2.remap makes of float maps itself, made once."""
+        out = self.image.copy()
+        y0, y1, x0, x1 = region
+        if y1 > y0 and x1 > x0:
+            xy, frac = cv2.convertMaps(m[y0:y1, x0:x1], None, cv2.CV_16SC2)
+            out[y0:y1, x0:x1] = cv2.remap(self.image, xy, frac, cv2.INTER_LINEAR,
+                                          borderMode=cv2.BORDER_REPLICATE)
+        return out
 
     def backward_map(self, target: FaceFeatures) -> tuple[np.ndarray, np.ndarray]:
         """(map_x, map_y) float32: the base pixel each destination pixel samples."""
@@ -365,9 +498,9 @@ class FixWarper:
     def warp(self, target: FaceFeatures) -> np.ndarray:
         """The warped base; a mouth that opens wider than the base's gets its newly appeared
         band between the upper teeth and the lower lip from the in-mouth image."""
-        m, gap = self._maps(target)
-        out = cv2.remap(self.image, m, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-        if gap is not None:  # remap's output is ours: paint it in place
+        m, region, gap = self._region_maps(target)
+        out = self._remap(m, region)
+        if gap is not None:  # the output is ours: paint it in place
             fill_mouth(out, target, self.mouth_image, gap=gap, copy=False)
         return out
 
@@ -380,8 +513,8 @@ class FixWarper:
         amount) in `textures` applied."""
         from core.face.newareas import enhance_hidden_side
 
-        m, gap = self._maps(target)
-        out = cv2.remap(self.image, m, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+        m, region, gap = self._region_maps(target)
+        out = self._remap(m, region)
         if enhance is not None:
             out, _ = enhance_hidden_side(out, np.ascontiguousarray(m[..., 0]),
                                          np.ascontiguousarray(m[..., 1]), target, enhance)
@@ -421,15 +554,30 @@ def untangle(B: np.ndarray, grid_step: int, min_det: float = 0.15, rounds: int =
 
     Feature points that swap places (marking noise, e.g. IMM's nose-bridge tops against the eye
     corners in a turn) cannot all be met without a fold; a fold tears the image, a small miss
-    at those points does not. Cheap: it works on the coarse grid and stops when nothing folds.
+    at those points does not. Cheap: it works on the coarse grid, after the first round only
+    around what the last round smoothed, and stops when nothing folds.
     """
+    gh, gw = B.shape[:2]
+    y0, y1, x0, x1 = 0, gh, 0, gw  # the window where a cell can fold
     for _ in range(rounds):
-        bad = _folded_nodes(B / grid_step, min_det)
+        bad = _folded_nodes(B[y0:y1, x0:x1] / grid_step, min_det)
         if not bad.any():
             break
-        mask = cv2.dilate(bad.astype(np.uint8), np.ones((3, 3), np.uint8)).astype(bool)
-        smooth = cv2.GaussianBlur(B, (5, 5), 1.0, borderType=cv2.BORDER_REPLICATE)
-        B = np.where(mask[..., None], smooth, B)
+        ys, xs = np.nonzero(bad)
+        # the changed nodes (bad ones dilated by one) and the blur's 5x5 reach around them
+        c0, c1 = max(y0 + ys.min() - 3, 0), min(y0 + ys.max() + 4, gh)
+        d0, d1 = max(x0 + xs.min() - 3, 0), min(x0 + xs.max() + 4, gw)
+        mask = np.zeros((c1 - c0, d1 - d0), np.uint8)
+        mask[y0 + ys - c0, x0 + xs - d0] = 1
+        mask = cv2.dilate(mask, np.ones((3, 3), np.uint8)).astype(bool)
+        block = B[c0:c1, d0:d1]
+        # inside the grid the blur reads only the block (2 nodes beyond the mask's reach);
+        # at the grid's edge the block's edge is the grid's, replicated alike
+        smooth = cv2.GaussianBlur(block, (5, 5), 1.0, borderType=cv2.BORDER_REPLICATE)
+        B = B.copy()
+        B[c0:c1, d0:d1] = np.where(mask[..., None], smooth, block)
+        # cells touching a changed node can fold now
+        y0, y1, x0, x1 = max(c0 + 1, 0), min(c1 - 1, gh), max(d0 + 1, 0), min(d1 - 1, gw)
     return B
 
 
