@@ -34,7 +34,9 @@ setInterval(() => {
   const s = player.stats;
   $("stats").textContent = `received ${s.frames} frames (${(s.frameBytes / 1024).toFixed(0)} KiB), ` +
     `${s.audioBlocks} sound blocks (${(s.audioBytes / 1024).toFixed(0)} KiB), ` +
-    `${player.fps.toFixed(1)} frames/s, sound ${player.audioState}`;
+    `${player.fps.toFixed(1)} frames/s, sound ${player.audioState}; ` +
+    `drawn ${s.drawn} on the ${player.clock} clock (${player.drawnFps.toFixed(1)} frames/s), ` +
+    `${s.dropped} dropped, A/V offset mean ${s.offsetMean.toFixed(1)} ms, max ${s.offsetMax.toFixed(1)} ms`;
 }, 500);
 
 $("load").onclick = () => run(player.load($("fml").value));

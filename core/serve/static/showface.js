@@ -8,12 +8,29 @@
 //   await player.play();                             // also pause(), stop(), seek(ms), edit(path, change),
 //                                                    // append("<act>...</act>"), loadFrom(url)
 //
-// Events (CustomEvent, data in .detail): "frame" {index, t_ms, bytes}, "audio" {index, t_ms,
-// samples, level (RMS 0..1)}, "waiting" {event, at_ms}, "end" {shown, dropped}, "state" {state, position_ms},
-// "error" {message}, "close". Every request returns a Promise that rejects with the server's
-// message (FILE:LINE:COL: ... for bad FML). Frames are drawn on `canvas` and sound is played
-// with WebAudio, both `lead` seconds behind arrival (a jitter buffer), so they stay together.
+// Events (CustomEvent, data in .detail): "frame" {index, t_ms, bytes} (a frame arrived), "audio"
+// {index, t_ms, samples, level (RMS 0..1), start (AudioContext time it plays at, or null)},
+// "present" {index, t_ms, clock, due_ms, offset_ms} (a frame was drawn), "waiting" {event, at_ms},
+// "end" {shown, dropped}, "state" {state, position_ms}, "error" {message}, "close". Every request
+// returns a Promise that rejects with the server's message (FILE:LINE:COL: ... for bad FML).
+//
+// Options: canvas, lead (s, default 0.08: the jitter buffer), sound (default true), sync ("clock",
+// the default, or "delay": the first version's fixed delay after arrival), queue (frames that may
+// wait to be drawn, default 12).
+//
+// Keeping pictures with the sound (sync "clock"): sound blocks are scheduled back to back on a
+// WebAudio AudioContext `lead` ahead, so the block of story time t_ms starts at context time T;
+// a frame of story time t is due when the sound being heard (getOutputTimestamp, or currentTime
+// less outputLatency and baseLatency) reaches T + (t - t_ms). A requestAnimationFrame loop draws
+// the latest due frame; older due ones are dropped, early ones wait. Without sound (sound: false,
+// no AudioContext, or one the browser keeps suspended) frames are due on a steady wall clock:
+// performance.now() of the first frame plus lead. A jump in the stream (seek, a new story, play
+// again from the start) and stop() start a new mapping; after pause() the next block anchors
+// anew. player.stats: drawn, dropped, offsets (ms, drawn - due, one per drawn frame), offsetMean,
+// offsetMax (largest |offset|), early (drawn before due), clock ("audio" | "wall").
 "use strict";
+
+const MAX_OFFSETS = 20000;        // per-frame offsets kept in stats (13 minutes at 25 fps)
 
 class ShowFacePlayer extends EventTarget {
   constructor(url, options = {}) {
@@ -25,22 +42,34 @@ class ShowFacePlayer extends EventTarget {
     this.canvas = options.canvas || null;
     this.lead = options.lead ?? 0.08;
     this.sound = options.sound ?? true;
+    this.sync = options.sync ?? "clock";
+    this.queueLimit = options.queue ?? 12;
     this.info = null;
     this.hello = null;
     this.stats = { frames: 0, audioBlocks: 0, samples: 0, frameBytes: 0, audioBytes: 0,
                    textBytes: 0, outOfOrder: 0, firstFrameAt: null, lastFrameAt: null };
+    this.resetStats();
     this._lastIndex = { 1: -1, 2: -1 };
     this._pending = new Map();
     this._nextId = 1;
     this._audio = null;
     this._audioTime = 0;
+    this._sources = new Set();     // scheduled sound, stopped on a jump in the stream
+    this._blocks = new Map();      // block index -> {t_ms, start}: story time -> AudioContext time
+    this._wallOrigin = null;       // {at (performance.now() ms), t_ms} without sound
+    this._queue = [];              // decoded frames waiting for their time, in story order
+    this._epoch = 0;               // decodes of a stream before a jump are thrown away
+    this._drawnT = -Infinity;
+    this._raf = null;
+    this._jitter = null;
+    this._held = [];               // [release time, message] held by simulateJitter
     this.ws = new WebSocket(url);
     this.ws.binaryType = "arraybuffer";
     this.ready = new Promise((resolve, reject) => {
       this._readyResolve = resolve;
       this.ws.onerror = () => reject(new Error(`cannot connect to ${url}`));
     });
-    this.ws.onmessage = (m) => this._message(m.data);
+    this.ws.onmessage = (m) => this._receive(m.data);
     this.ws.onclose = (e) => {
       for (const { reject } of this._pending.values()) reject(new Error("connection closed"));
       this._pending.clear();
@@ -69,15 +98,46 @@ class ShowFacePlayer extends EventTarget {
     this._resumeAudio();
     return this._request("play");
   }
-  pause() { return this._request("pause"); }
-  stop() { return this._request("stop"); }
-  seek(ms) { return this._request("seek", { ms }); }
+  // what was sent before the pause plays out with its frames; the wall clock starts again
+  pause() { return this._request("pause").then((r) => { this._wallOrigin = null; return r; }); }
+  stop() {
+    this._resetSync();
+    return this._request("stop").then((r) => { this._resetSync(); return r; });
+  }
+  seek(ms) { this._resetSync(); return this._request("seek", { ms }); }
   setEvent(name, value) { return this._request("event", { name, value }); }
   // change: {attribute, value} (value null removes it) or {text} for a <talk>
   edit(path, change) { return this._request("edit", { path, ...change }); }
   on(name, fn) { this.addEventListener(name, fn); return this; }
   once(name) { return new Promise((resolve) => this.addEventListener(name, (e) => resolve(e.detail), { once: true })); }
-  close() { this.ws.close(); if (this._audio) this._audio.close(); }
+  close() { this.ws.close(); this._resetSync(); if (this._audio) this._audio.close(); }
+
+  // frames a second arriving at the page (over the frames received so far)
+  get fps() {
+    const s = this.stats;
+    return s.frames > 1 ? (s.frames - 1) / ((s.lastFrameAt - s.firstFrameAt) / 1000) : 0;
+  }
+  // frames a second drawn on the canvas
+  get drawnFps() {
+    const s = this.stats;
+    return s.drawn > 1 ? (s.drawn - 1) / ((s.lastDrawnAt - s.firstDrawnAt) / 1000) : 0;
+  }
+  get audioState() { return this._audio ? this._audio.state : "none"; }
+  // the clock frames are due on now: "audio", "wall", or "delay" (fixed delay after arrival)
+  get clock() { return this.sync === "delay" ? "delay" : (this._audioRunning() ? "audio" : "wall"); }
+
+  // the presentation counters start again (received-bytes counters are kept)
+  resetStats() {
+    Object.assign(this.stats, { drawn: 0, dropped: 0, early: 0, offsets: [], offsetMean: 0,
+                                offsetMax: 0, clock: null, firstDrawnAt: null, lastDrawnAt: null });
+    this._offsetSum = 0;
+  }
+
+  // A test aid: hold every incoming message 0..maxMs (seeded random), in order, as a jittery
+  // network would. simulateJitter(0) turns it off.
+  simulateJitter(maxMs, seed = 1) {
+    this._jitter = maxMs > 0 ? { maxMs, random: seededRandom(seed) } : null;
+  }
 
   // ---- inside -------------------------------------------------------------------------------
   _emit(name, detail) { this.dispatchEvent(new CustomEvent(name, { detail })); }
@@ -89,6 +149,23 @@ class ShowFacePlayer extends EventTarget {
       this._pending.set(id, { resolve, reject });
       this.ws.send(text);
     }));
+  }
+
+  _receive(data) {
+    const j = this._jitter;
+    if (!j && !this._held.length) return this._message(data);
+    // held in one queue: timers alone could fire out of order (they round to whole ms)
+    const now = performance.now();
+    const release = Math.max(this._held.length ? this._held[this._held.length - 1][0] : 0,
+                             now + (j ? j.random() * j.maxMs : 0));
+    this._held.push([release, data]);
+    if (this._held.length === 1) this._release();
+  }
+
+  _release() {
+    const held = this._held;
+    while (held.length && held[0][0] <= performance.now()) this._message(held.shift()[1]);
+    if (held.length) setTimeout(() => this._release(), Math.max(0, held[0][0] - performance.now()));
   }
 
   _message(data) {
@@ -111,6 +188,9 @@ class ShowFacePlayer extends EventTarget {
     }
     const view = new DataView(data);
     const kind = view.getUint8(0), index = view.getUint32(4, true), t_ms = view.getFloat64(8, true);
+    // sound is never dropped, so a block that does not follow the last one is a jump in the
+    // stream (seek, a new story, play from the start): a new mapping
+    if (kind === 2 && this._lastIndex[2] >= 0 && index !== this._lastIndex[2] + 1) this._resetSync();
     if (index <= this._lastIndex[kind]) this.stats.outOfOrder += 1;
     this._lastIndex[kind] = index;
     const payload = new Uint8Array(data, 16);
@@ -125,14 +205,14 @@ class ShowFacePlayer extends EventTarget {
     if (this.stats.firstFrameAt === null) this.stats.firstFrameAt = now;
     this.stats.lastFrameAt = now;
     this._emit("frame", { index, t_ms, bytes: jpeg.byteLength });
-    if (!this.canvas) return;
+    const frame = { index, t_ms, arrived: now, bitmap: null, clock: null, due: null };
+    if (this.sync !== "delay" && !this._audioRunning()) this._dueOnWall(frame);   // from arrival
+    const epoch = this._epoch;
+    if (!this.canvas) { this._enqueue(frame); return; }
     createImageBitmap(new Blob([jpeg], { type: "image/jpeg" })).then((bitmap) => {
-      setTimeout(() => {
-        const c = this.canvas;
-        if (c.width !== bitmap.width) { c.width = bitmap.width; c.height = bitmap.height; }
-        c.getContext("2d").drawImage(bitmap, 0, 0);
-        bitmap.close();
-      }, this.lead * 1000);
+      if (epoch !== this._epoch) { bitmap.close(); return; }
+      frame.bitmap = bitmap;
+      this._enqueue(frame);
     }, () => {});
   }
 
@@ -144,8 +224,16 @@ class ShowFacePlayer extends EventTarget {
     let energy = 0;
     for (let i = 0; i < pcm.length; i++) energy += pcm[i] * pcm[i];
     const level = pcm.length ? Math.sqrt(energy / pcm.length) / 32768 : 0;
-    this._emit("audio", { index, t_ms, samples: pcm.length, level });
-    if (!this.sound || !this.info || pcm.length === 0) return;
+    let start = null;
+    if (this.sound && this.info && pcm.length > 0) start = this._schedule(pcm);
+    if (start !== null) {
+      this._blocks.set(index, { t_ms, start });
+      if (this._blocks.size > 256) this._blocks.delete(this._blocks.keys().next().value);
+    }
+    this._emit("audio", { index, t_ms, samples: pcm.length, level, start });
+  }
+
+  _schedule(pcm) {
     const ctx = this._context();
     const audio = ctx.createBuffer(1, pcm.length, this.info.sample_rate);
     const out = audio.getChannelData(0);
@@ -153,19 +241,130 @@ class ShowFacePlayer extends EventTarget {
     const source = ctx.createBufferSource();
     source.buffer = audio;
     source.connect(ctx.destination);
-    // blocks follow each other without gaps; after a pause, start again `lead` ahead
+    // blocks follow each other without gaps; after a pause or a late block, `lead` ahead again
     this._audioTime = Math.max(this._audioTime, ctx.currentTime + this.lead);
-    source.start(this._audioTime);
+    const start = this._audioTime;
+    source.start(start);
+    this._sources.add(source);
+    source.onended = () => this._sources.delete(source);
     this._audioTime += audio.duration;
+    return start;
   }
 
-  // frames a second arriving at the page (over the frames received so far)
-  get fps() {
+  // ---- presenting frames at their time -----------------------------------------------------
+  _enqueue(frame) {
+    if (this.sync === "delay") {            // the first version: drawn `lead` after arrival
+      const epoch = this._epoch;
+      setTimeout(() => {
+        if (epoch === this._epoch) this._draw(frame, performance.now());
+        else if (frame.bitmap) frame.bitmap.close();
+      }, this.lead * 1000);
+      return;
+    }
+    if (frame.t_ms <= this._drawnT) { this._drop(frame); return; }   // a later one is up
+    const q = this._queue;
+    let k = q.length;
+    while (k > 0 && q[k - 1].t_ms > frame.t_ms) k--;
+    q.splice(k, 0, frame);
+    while (q.length > this.queueLimit) this._drop(q.shift());
+    if (this._raf === null) this._raf = requestAnimationFrame(() => this._tick());
+  }
+
+  _tick() {
+    this._raf = null;
+    const now = performance.now(), q = this._queue;
+    const heard = this._audioRunning() ? this._heardTime(now) : null;
+    let latest = -1;
+    for (let k = 0; k < q.length; k++) {
+      const f = q[k];
+      if (f.clock === null) this._assignDue(f, heard !== null, now);
+      if (f.clock === null) continue;                 // its sound block is not here yet
+      if (f.clock === "audio" && heard === null) this._dueOnWall(f);   // the sound stopped
+      const at = f.clock === "audio" ? heard * 1000 : now;
+      if (at >= f.due) latest = k;
+    }
+    if (latest >= 0) {                                // the latest due frame wins
+      const due = q.splice(0, latest + 1), f = due.pop();
+      for (const late of due) this._drop(late);
+      this._draw(f, now, heard);
+    }
+    if (q.length) this._raf = requestAnimationFrame(() => this._tick());
+  }
+
+  _assignDue(f, audio, now) {
+    const b = audio ? this._blocks.get(f.index) : undefined;
+    if (b) {
+      f.clock = "audio";
+      f.due = (b.start + (f.t_ms - b.t_ms) / 1000) * 1000;
+    } else if (!audio || now - f.arrived > this.lead * 1000 + 250) {
+      this._dueOnWall(f);                              // no sound to follow
+    }
+  }
+
+  _dueOnWall(f) {
+    if (this._wallOrigin === null) this._wallOrigin = { at: f.arrived + this.lead * 1000, t_ms: f.t_ms };
+    f.clock = "wall";
+    f.due = this._wallOrigin.at + (f.t_ms - this._wallOrigin.t_ms);
+  }
+
+  _draw(f, now, heard) {
+    const c = this.canvas;
+    if (f.bitmap) {
+      if (c.width !== f.bitmap.width) { c.width = f.bitmap.width; c.height = f.bitmap.height; }
+      c.getContext("2d").drawImage(f.bitmap, 0, 0);
+      f.bitmap.close();
+    }
+    this._drawnT = f.t_ms;
+    if (this.sync === "delay") {             // measured against the clock it would be due on
+      heard = this._audioRunning() ? this._heardTime(now) : null;
+      this._assignDue(f, heard !== null, Infinity);
+    }
+    const at = f.clock === "audio" ? heard * 1000 : now;
+    const offset = at - f.due;
     const s = this.stats;
-    return s.frames > 1 ? (s.frames - 1) / ((s.lastFrameAt - s.firstFrameAt) / 1000) : 0;
+    s.drawn += 1;
+    if (s.firstDrawnAt === null) s.firstDrawnAt = now;
+    s.lastDrawnAt = now;
+    s.clock = f.clock;
+    if (offset < 0) s.early += 1;
+    if (s.offsets.length < MAX_OFFSETS) s.offsets.push(offset);
+    this._offsetSum += offset;
+    s.offsetMean = this._offsetSum / s.drawn;
+    s.offsetMax = Math.max(s.offsetMax, Math.abs(offset));
+    this._emit("present", { index: f.index, t_ms: f.t_ms, clock: f.clock, due_ms: f.due, offset_ms: offset });
   }
 
-  get audioState() { return this._audio ? this._audio.state : "none"; }
+  _drop(f) {
+    if (f.bitmap) f.bitmap.close();
+    this.stats.dropped += 1;
+  }
+
+  // the AudioContext time of the sound being heard at performance.now() `now`
+  _heardTime(now) {
+    const ctx = this._audio;
+    if (ctx.getOutputTimestamp) {
+      const o = ctx.getOutputTimestamp();
+      if (o.performanceTime > 0 && o.contextTime > 0)
+        return Math.min(ctx.currentTime, o.contextTime + (now - o.performanceTime) / 1000);
+    }
+    return ctx.currentTime - (ctx.outputLatency || 0) - (ctx.baseLatency || 0);
+  }
+
+  _audioRunning() { return this.sound && this._audio !== null && this._audio.state === "running"; }
+
+  // a new mapping: scheduled sound stops, waiting frames go, the next block anchors anew
+  _resetSync() {
+    for (const s of this._sources) { try { s.stop(); } catch (e) { /* not started */ } }
+    this._sources.clear();
+    this._blocks.clear();
+    for (const f of this._queue) if (f.bitmap) f.bitmap.close();
+    this._queue = [];
+    this._audioTime = 0;
+    this._wallOrigin = null;
+    this._drawnT = -Infinity;
+    this._epoch += 1;
+    this._lastIndex = { 1: -1, 2: -1 };
+  }
 
   _context() {
     if (!this._audio) this._audio = new AudioContext({ sampleRate: this.info.sample_rate });
@@ -173,6 +372,18 @@ class ShowFacePlayer extends EventTarget {
   }
 
   _resumeAudio() { if (this._audio && this._audio.state === "suspended") this._audio.resume(); }
+}
+
+// a small seeded generator (mulberry32) for simulateJitter: the same holds in every run
+function seededRandom(seed) {
+  let a = seed >>> 0;
+  return () => {
+    a = (a + 0x6D2B79F5) >>> 0;
+    let t = a;
+    t = Math.imul(t ^ (t >>> 15), t | 1);
+    t ^= t + Math.imul(t ^ (t >>> 7), t | 61);
+    return ((t ^ (t >>> 14)) >>> 0) / 4294967296;
+  };
 }
 
 window.ShowFacePlayer = ShowFacePlayer;
