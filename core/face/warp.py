@@ -1,18 +1,8 @@
 """The FIX warp (thesis §4.5): inverse mapping driven by the feature points.
 
-Precomputed once per (base image, base features): a sparse matrix W (coarse grid nodes × feature
-points) giving each node's forward displacement as a fixed linear combination of the feature
-points' displacements —
-  * nodes in a feature island interpolate the lines above and below (eq. 4.13, with the weights
-    the right way round: the nearer line weighs more);
-  * nodes in a face patch take an inverse-distance-weighted average of the closest points of the
-    patch's features (eq. 4.14 with 1/d² weights; the printed formula weights by distance), the
-    patch memberships blurred so the field is smooth across patch borders;
-  * the field fades to zero from the features' hull to the image border, which stays fixed,
-    and below the face within a neck's length of the chin (the body does not turn or nod);
-  * a smooth membrane correction (K) makes the bilinearly interpolated grid hit the feature
-    points, which the coarse grid alone misses where features are closer than a cell.
-Per frame: d = target − base, made consistent (core.face.regions.TargetGuard: the outline gives
+Precomputed once per (base image, base features): the sparse weights W and the membrane
+correction K (core.face.warp_weights).
+Per frame: d = target − base, made consistent (core.face.target_guard.TargetGuard: the outline gives
 way where it would cross the eyes, brows, nose or lips) → F = W @ d on the base-side grid → the
 backward field B with x = s + F(s) by fixed-point steps (Newton where they do not converge) → the misses at the
 target points spread by K → folds smoothed away → upsampled → one cv2.remap.
@@ -24,234 +14,27 @@ import threading
 import cv2
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import splu
 
 from core.errors import ShowFaceError
-from core.face.features import LINE_NAMES, POINT_NAMES, FaceFeatures
+from core.face.coarse_field import _folded_nodes, bilinear, newton_inverse, untangle  # noqa: F401
+from core.face.displacements import displacements, feature_layout, target_points  # noqa: F401
+from core.face.features import FaceFeatures
 from core.face.newareas import fill_mouth, mouth_split, split_mouth_map
-from core.face.regions import (HEAD_RAYS, PATCH_FEATURES, PATCH_NAMES, TargetGuard, closest_on_line,
-                               face_frame, face_levels, island_weights, islands, patch_labels,
-                               ray_hit)
+from core.face.regions import TargetGuard
+from core.face.warp_weights import PRUNE, bilinear_matrix, build_weights  # noqa: F401
 
 FIXED_POINT_STEPS = 6
 NEWTON_STEPS = 3
 TARGET_CORRECTIONS = 2
-PRUNE = 2e-3
 # grid cells around the moving nodes that the per-frame box adds to the frame's largest
 # displacement (the bilinear reach, the fixed point's overshoot, the fold smoothing's 5x5 blur)
 BOX_MARGIN = 4
-
-
-def feature_layout(features: FaceFeatures) -> dict[str, slice]:
-    """Where each line's / point's coordinates sit in `features.all_points()`."""
-    out, at = {}, 0
-    for n in LINE_NAMES:
-        if n in features.lines:
-            k = len(features.lines[n].points)
-            out[n] = slice(at, at + k)
-            at += k
-    for n in POINT_NAMES:
-        if n in features.points:
-            out[n] = slice(at, at + 1)
-            at += 1
-    return out
-
-
-def displacements(base: FaceFeatures, target: FaceFeatures) -> np.ndarray:
-    """target − base for every base feature point (N, 2); a line the target lacks stays put."""
-    d = np.zeros((len(base.all_points()), 2))
-    for name, sl in feature_layout(base).items():
-        if name in base.lines:
-            if name not in target.lines:
-                continue
-            a, b = base.lines[name].points, target.lines[name].points
-            if a.shape != b.shape:
-                raise ShowFaceError(
-                    f"target line {name} has {len(b)} points, the base has {len(a)}",
-                    hint="make target features from the base with an FTF (same points per line)")
-            d[sl] = b - a
-        elif name in target.points:
-            d[sl] = target.points[name] - base.points[name]
-    return d
-
-
-def target_points(base: FaceFeatures, target: FaceFeatures) -> np.ndarray:
-    """The target position of every base feature point (a line the target lacks stays put)."""
-    return base.all_points() + displacements(base, target)
-
-
-def _smoothstep(x: np.ndarray) -> np.ndarray:
-    x = np.clip(x, 0.0, 1.0)
-    return x * x * (3 - 2 * x)
-
-
-def build_weights(features: FaceFeatures, size: tuple[int, int], grid_step: int
-                  ) -> tuple[sp.csr_matrix, np.ndarray, tuple[int, int]]:
-    """The sparse W (grid nodes × feature points) for an image of `size` (width, height), and
-    the membrane operator K (nodes × points) that spreads residuals at the feature points."""
-    width, height = size
-    gw, gh = -(-width // grid_step) + 2, -(-height // grid_step) + 2  # one ring beyond the image
-    gx = (np.arange(gw) - 1 + 0.5) * grid_step - 0.5
-    gy = (np.arange(gh) - 1 + 0.5) * grid_step - 0.5
-    nodes = np.stack(np.meshgrid(gx, gy), -1).reshape(-1, 2)
-    pts = features.all_points()
-    layout = feature_layout(features)
-    n, npts = len(nodes), len(pts)
-
-    # each patch feature: its distance to every node and its vertex weights
-    sources: dict[str, tuple[np.ndarray, np.ndarray, slice]] = {}
-    for name, line in features.lines.items():
-        sources[name] = (*closest_on_line(nodes, line.points), layout[name])
-    for name, p in features.points.items():
-        w = np.ones((n, 1))
-        sources[name] = (np.linalg.norm(nodes - p, axis=1), w, layout[name])
-    if "Head" in features.lines:
-        for ray, direction in HEAD_RAYS.items():
-            d, taper, w = ray_hit(nodes, features.lines["Head"].points, direction)
-            sources[ray] = (np.where(taper > 0, d, np.inf), w * taper[:, None], layout["Head"])
-
-    iod = face_frame(features).iod
-    labels = patch_labels(features, nodes).reshape(gh, gw)
-    sigma = max(0.15 * iod / grid_step, 0.8)
-    member = np.stack([cv2.GaussianBlur((labels == i).astype(np.float64), (0, 0), sigma)
-                       for i in range(len(PATCH_NAMES))], -1).reshape(n, -1)
-    member /= np.maximum(member.sum(1, keepdims=True), 1e-12)
-
-    eps2 = (0.25 * grid_step) ** 2
-    W = np.zeros((n, npts))
-    for pi, patch in enumerate(PATCH_NAMES):
-        rows = member[:, pi] > 1e-4
-        if not rows.any():
-            continue
-        names = [f for f in PATCH_FEATURES[patch] if f in sources] or list(features.lines)
-        idw = []
-        for f in names:
-            d = sources[f][0][rows]
-            taper = np.ones_like(d) if f not in HEAD_RAYS else np.isfinite(d).astype(float)
-            idw.append(np.where(np.isfinite(d), taper / (np.where(np.isfinite(d), d, 0) ** 2 + eps2), 0.0))
-        idw = np.stack(idw, 1)
-        total = idw.sum(1, keepdims=True)
-        coef = member[rows, pi:pi + 1] * idw / np.maximum(total, 1e-300)
-        for k, f in enumerate(names):
-            _, vw, sl = sources[f]
-            W[np.ix_(rows, np.arange(sl.start, sl.stop))] += coef[:, k:k + 1] * vw[rows]
-    # head rays carry their taper inside the vertex weights: restore unit row sums
-    W /= np.maximum(W.sum(1, keepdims=True), 1e-12)
-
-    for isl in islands(features):
-        inside, wu, wl = island_weights(nodes, features.lines[isl.upper].points,
-                                      features.lines[isl.lower].points)
-        if inside.any():
-            W[inside] = 0.0
-            su, sl_ = layout[isl.upper], layout[isl.lower]
-            W[np.ix_(inside, np.arange(su.start, su.stop))] += wu[inside]
-            W[np.ix_(inside, np.arange(sl_.start, sl_.stop))] += wl[inside]
-
-    fade = _fade(nodes, features, size, grid_step)
-    W *= fade[:, None]
-    K = _membrane(pts, (gh, gw), grid_step, fade)
-    W += K @ (np.eye(len(pts)) - bilinear_matrix(pts, (gh, gw), grid_step) @ W)
-    # drop negligible weights, keeping each row's sum (a rigid shift stays rigid)
-    # (a weight below PRUNE moves a node by under 0.05 px for a 25 px feature displacement)
-    sums = W.sum(1, keepdims=True)
-    W[np.abs(W) < PRUNE] = 0.0
-    kept = W.sum(1, keepdims=True)
-    W *= np.where(np.abs(kept) > 0.5 * np.abs(sums), sums / np.where(kept == 0, 1.0, kept), 1.0)
-    return sp.csr_matrix(W.astype(np.float32)), K.astype(np.float32), (gh, gw)
-
-
-def bilinear_matrix(xy: np.ndarray, grid_shape: tuple[int, int], grid_step: int) -> sp.csr_matrix:
-    """The (len(xy) × nodes) matrix that interpolates a coarse-grid field bilinearly at xy."""
-    gh, gw = grid_shape
-    f = (xy + 0.5) / grid_step - 0.5 + 1
-    f[:, 0] = np.clip(f[:, 0], 0, gw - 1.001)
-    f[:, 1] = np.clip(f[:, 1], 0, gh - 1.001)
-    i0 = np.floor(f).astype(int)
-    t = f - i0
-    rows = np.repeat(np.arange(len(xy)), 4)
-    cols, vals = [], []
-    for dy in (0, 1):
-        for dx in (0, 1):
-            cols.append((i0[:, 1] + dy) * gw + i0[:, 0] + dx)
-            vals.append((t[:, 0] if dx else 1 - t[:, 0]) * (t[:, 1] if dy else 1 - t[:, 1]))
-    cols = np.stack(cols, 1).ravel()
-    vals = np.stack(vals, 1).ravel()
-    return sp.csr_matrix((vals, (rows, cols)), shape=(len(xy), gh * gw))
-
-
-def _grid_laplacian(grid_shape: tuple[int, int]) -> sp.csr_matrix:
-    gh, gw = grid_shape
-    def second_diff(n):
-        return sp.diags([np.ones(n - 1), -2 * np.ones(n), np.ones(n - 1)], [-1, 0, 1])
-    return (sp.kron(sp.eye(gh), second_diff(gw)) + sp.kron(second_diff(gh), sp.eye(gw))).tocsr()
-
-
-def _membrane(pts: np.ndarray, grid_shape: tuple[int, int], grid_step: int, fade: np.ndarray
-              ) -> np.ndarray:
-    """K (nodes × points): the smooth nodal field whose bilinear interpolation at the points
-    best matches given residuals there (least squares with a Laplacian penalty, pinned to zero
-    where the fade is zero, i.e. at the image border).
-
-    The coarse grid cannot follow features closer than a cell; K spreads what it misses.
-    """
-    A = bilinear_matrix(pts, grid_shape, grid_step)
-    L = _grid_laplacian(grid_shape)
-    pin = sp.diags(1e3 * (fade <= 0) + 1e-4)
-    M = (A.T @ A + 0.05 * (L.T @ L) + pin).tocsc()
-    return splu(M).solve(np.asarray(A.T.todense()))
-
-
-# The neck's length below the chin (IOD units) over which the field falls to zero there: the body
-# does not move with the head (a turn or nod must not drag the collar along).
-NECK = 0.8
-
-
-def _fade(nodes: np.ndarray, features: FaceFeatures, size: tuple[int, int], grid_step: int
-          ) -> np.ndarray:
-    """1 inside the features' hull, falling smoothly to exactly 0 a grid step from the border
-    — and, below the face, within NECK of the chin."""
-    width, height = size
-    pts = features.all_points()
-    hull = cv2.convexHull(pts.astype(np.float32)).reshape(-1, 2)
-    mask = np.full((height, width), 255, np.uint8)
-    cv2.fillConvexPoly(mask, np.round(hull).astype(np.int32), 0)
-    outside = cv2.distanceTransform(mask, cv2.DIST_L2, 5)
-    xi = np.clip(np.round(nodes[:, 0]).astype(int), 0, width - 1)
-    yi = np.clip(np.round(nodes[:, 1]).astype(int), 0, height - 1)
-    d_hull = outside[yi, xi].astype(np.float64)
-    d_border = np.minimum.reduce([nodes[:, 0], nodes[:, 1], width - 1 - nodes[:, 0],
-                                  height - 1 - nodes[:, 1]]) - grid_step
-    d_border = np.clip(d_border, 0.0, None)
-    reach = d_border + d_hull  # the fade's length: to the border ...
-    frame = face_frame(features)
-    v = frame.to_face(nodes)[:, 1]
-    v_chin = float(frame.to_face(pts)[:, 1].max())
-    v_mouth = face_levels(features, frame).mouth_mid
-    below = _smoothstep((v - v_mouth) / max(v_chin - v_mouth, 1e-6))
-    reach = reach * (1 - below) + np.minimum(reach, NECK * frame.iod) * below  # ... or the neck
-    return _smoothstep(1.0 - d_hull / np.maximum(reach, 1e-9))
 
 
 def _product_form(M: sp.csr_matrix):
     """M as it multiplies fastest: dense when small and filled in, else sparse."""
     size = M.shape[0] * M.shape[1]
     return M.toarray() if size <= 600_000 and M.nnz > 0.1 * size else M
-
-
-def bilinear(field: np.ndarray, ix: np.ndarray, iy: np.ndarray) -> np.ndarray:
-    """field (gh, gw, C) at fractional indices, clamped at the edge. Exact in float, unlike
-    cv2.remap, whose 1/32-cell coordinate steps are a quarter pixel on an 8-pixel grid."""
-    gh, gw = field.shape[:2]
-    ix = np.clip(ix, 0, gw - 1.0001).astype(np.float32)
-    iy = np.clip(iy, 0, gh - 1.0001).astype(np.float32)
-    x0, y0 = ix.astype(np.intp), iy.astype(np.intp)
-    fx = (ix - x0.astype(np.float32))[..., None]
-    fy = (iy - y0.astype(np.float32))[..., None]
-    flat = field.reshape(gh * gw, -1)
-    i00 = y0 * gw + x0
-    top = flat[i00] * (1 - fx) + flat[i00 + 1] * fx
-    bottom = flat[i00 + gw] * (1 - fx) + flat[i00 + gw + 1] * fx
-    return top * (1 - fy) + bottom * fy
 
 
 class FixWarper:
@@ -351,45 +134,6 @@ class FixWarper:
         cv2.scaleAdd(B, float(scale), index, dst=at)
         return cv2.remap(F, at, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
 
-    def _newton(self, F: np.ndarray, B: np.ndarray, nodes: np.ndarray, xy: np.ndarray,
-                origin: np.ndarray) -> np.ndarray:
-        """Newton steps on s + F(s) = x at the nodes (a boolean grid) where the fixed point has
-        not converged: it converges slowly, or diverges, where the warp stretches (an opening
-        mouth, a turned head's appearing side). xy: the nodes' pixel positions; origin: the
-        box's first grid index (x, y)."""
-        g = 1.0 / self.grid_step
-        scale, shift = self._to_index
-        x = xy[nodes]
-        b = B[nodes]
-        limit = 2.0 * self.grid_step
-        # the Jacobian only where the steps can sample it: each step moves at most `limit`
-        # (2 cells), central differences need a node more
-        at = (x + b) * scale + shift - origin
-        reach = int(np.ceil(NEWTON_STEPS * limit * scale)) + 2
-        lo = np.maximum(np.floor(at.min(0)).astype(int) - reach, 0)
-        hi = np.minimum(np.floor(at.max(0)).astype(int) + reach + 2, [F.shape[1], F.shape[0]])
-        Fl = F[lo[1]:hi[1], lo[0]:hi[0]]
-        dFx_dy, dFx_dx = np.gradient(Fl[..., 0])
-        dFy_dy, dFy_dx = np.gradient(Fl[..., 1])
-        # F and its Jacobian side by side: one interpolation a step
-        FJ = np.concatenate([Fl, 1 + dFx_dx[..., None] * g, dFx_dy[..., None] * g,
-                             dFy_dx[..., None] * g, 1 + dFy_dy[..., None] * g], -1).astype(np.float32)
-        start = origin + lo.astype(np.float32)
-        for _ in range(NEWTON_STEPS):
-            at = (x + b) * scale + shift - start
-            fj = bilinear(FJ, at[:, 0], at[:, 1])
-            r, j = b + fj[:, :2], fj[:, 2:]
-            det = j[:, 0] * j[:, 3] - j[:, 1] * j[:, 2]
-            ok = det > 0.05
-            det = np.where(ok, det, 1.0)
-            step = np.stack([np.where(ok, (j[:, 3] * r[:, 0] - j[:, 1] * r[:, 1]) / det, r[:, 0]),
-                             np.where(ok, (j[:, 0] * r[:, 1] - j[:, 2] * r[:, 0]) / det, r[:, 1])], -1)
-            norm = np.sqrt((step ** 2).sum(-1, keepdims=True))
-            b = b - step * np.minimum(1.0, limit / np.maximum(norm, 1e-9))
-        B = B.copy()
-        B[nodes] = b
-        return B
-
     def _backward_box(self, target: FaceFeatures):
         """(B, box): the destination-side coarse backward displacement on the grid box
         (r0, r1, c0, c1); x + B(x) is the source point, and B is zero outside the box."""
@@ -414,7 +158,8 @@ class FixWarper:
         B = -Fb
         slow = (r[..., 0] > 0.5) | (r[..., 1] > 0.5)
         if slow.any():  # not converging here: Newton (the correction below is exact)
-            B = self._newton(F, B, slow, self._nodes[b0:b1, a0:a1], origin)
+            B = newton_inverse(F, B, slow, self._nodes[b0:b1, a0:a1], origin,
+                               self.grid_step, NEWTON_STEPS)
         # the coarse B misses sharp changes between close features: spread the misses at the
         # target points (K is built at the base points, close enough to correct in two steps)
         want = -d.astype(np.float32)
@@ -528,57 +273,6 @@ class FixWarper:
         for change, amount in textures:
             out = change.apply(out, target, amount)
         return out
-
-
-def _folded_nodes(D: np.ndarray, min_det: float) -> np.ndarray:
-    """Nodes of grid cells whose mapped quad (identity + D, in cell units) has a corner with a
-    Jacobian below min_det; all four corners positive keeps the bilinear cell one-to-one."""
-    P = D.copy()
-    P[..., 0] += np.arange(D.shape[1])[None, :]
-    P[..., 1] += np.arange(D.shape[0])[:, None]
-    ex = P[:, 1:] - P[:, :-1]  # (gh, gw-1, 2)
-    ey = P[1:] - P[:-1]        # (gh-1, gw, 2)
-    cross = lambda a, b: a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
-    corners = [cross(ex[:-1], ey[:, :-1]), cross(ex[:-1], ey[:, 1:]),
-               cross(ex[1:], ey[:, :-1]), cross(ex[1:], ey[:, 1:])]
-    cell_bad = np.min(corners, axis=0) < min_det
-    bad = np.zeros(D.shape[:2], bool)
-    for dy in (0, 1):
-        for dx in (0, 1):
-            bad[dy:dy + cell_bad.shape[0], dx:dx + cell_bad.shape[1]] |= cell_bad
-    return bad
-
-
-def untangle(B: np.ndarray, grid_step: int, min_det: float = 0.15, rounds: int = 12) -> np.ndarray:
-    """Smooth the coarse backward field where it folds over (Jacobian det below min_det).
-
-    Feature points that swap places (marking noise, e.g. IMM's nose-bridge tops against the eye
-    corners in a turn) cannot all be met without a fold; a fold tears the image, a small miss
-    at those points does not. Cheap: it works on the coarse grid, after the first round only
-    around what the last round smoothed, and stops when nothing folds.
-    """
-    gh, gw = B.shape[:2]
-    y0, y1, x0, x1 = 0, gh, 0, gw  # the window where a cell can fold
-    for _ in range(rounds):
-        bad = _folded_nodes(B[y0:y1, x0:x1] / grid_step, min_det)
-        if not bad.any():
-            break
-        ys, xs = np.nonzero(bad)
-        # the changed nodes (bad ones dilated by one) and the blur's 5x5 reach around them
-        c0, c1 = max(y0 + ys.min() - 3, 0), min(y0 + ys.max() + 4, gh)
-        d0, d1 = max(x0 + xs.min() - 3, 0), min(x0 + xs.max() + 4, gw)
-        mask = np.zeros((c1 - c0, d1 - d0), np.uint8)
-        mask[y0 + ys - c0, x0 + xs - d0] = 1
-        mask = cv2.dilate(mask, np.ones((3, 3), np.uint8)).astype(bool)
-        block = B[c0:c1, d0:d1]
-        # inside the grid the blur reads only the block (2 nodes beyond the mask's reach);
-        # at the grid's edge the block's edge is the grid's, replicated alike
-        smooth = cv2.GaussianBlur(block, (5, 5), 1.0, borderType=cv2.BORDER_REPLICATE)
-        B = B.copy()
-        B[c0:c1, d0:d1] = np.where(mask[..., None], smooth, block)
-        # cells touching a changed node can fold now
-        y0, y1, x0, x1 = max(c0 + 1, 0), min(c1 - 1, gh), max(d0 + 1, 0), min(d1 - 1, gw)
-    return B
 
 
 def warp_image(image: np.ndarray, features: FaceFeatures, target: FaceFeatures,

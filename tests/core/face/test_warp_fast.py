@@ -11,8 +11,10 @@ from core.face import ftf
 from core.face.align import remove_rigid_motion
 from core.face.imm import load_asf
 from core.face.newareas import split_mouth_map
-from core.face.warp import (FIXED_POINT_STEPS, PRUNE, TARGET_CORRECTIONS, FixWarper, _folded_nodes,
-                            bilinear, displacements)
+from core.face.coarse_field import _folded_nodes, bilinear, newton_inverse
+from core.face.displacements import displacements
+from core.face.warp import FIXED_POINT_STEPS, NEWTON_STEPS, TARGET_CORRECTIONS, FixWarper
+from core.face.warp_weights import PRUNE
 from imm_photos import imm_pair, imm_stem
 
 
@@ -54,7 +56,7 @@ def reference_map(warper: FixWarper, target) -> np.ndarray:
     miss = np.abs(B + Fs).max(-1)
     B = -Fs
     if miss.max() > 0.5:
-        B = warper._newton(F, B, miss > 0.5, nodes, np.zeros(2, np.float32))
+        B = newton_inverse(F, B, miss > 0.5, nodes, np.zeros(2, np.float32), s, NEWTON_STEPS)
     want = -d.astype(np.float32)
     qi = ((warper.base_points + d) * scale + shift).astype(np.float32)
     for _ in range(TARGET_CORRECTIONS):
