@@ -20,7 +20,10 @@ CHROMIUM = Path("/usr/bin/chromium")
 FLAGS = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-quic", "--no-first-run",
          "--disable-background-networking", "--disable-component-update", "--disable-sync",
          "--disable-default-apps", "--disable-extensions", "--no-pings", "--mute-audio",
-         "--disable-domain-reliability", "--autoplay-policy=no-user-gesture-required",
+         "--disable-domain-reliability",
+         # an AudioContext runs without a click (else it stays "suspended"), on Chromium's fake
+         # output (real-time clock, no sound card needed, the same on every machine)
+         "--autoplay-policy=no-user-gesture-required", "--disable-audio-output",
          "--host-resolver-rules=MAP * ~NOTFOUND, EXCLUDE 127.0.0.1",
          "--remote-debugging-address=127.0.0.1", "--remote-debugging-port=0"]
 
