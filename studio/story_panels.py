@@ -3,6 +3,8 @@ menu and the export dialog, all sharing one StorySession.
 
     install_story_panels(window)     # called once from MainWindow.__init__
 
+The Templates dock (studio.timeline.templates_panel) edits the model's templates without XML.
+
 The window's undo stack gets every edit (window.push); its shutdown also stops the preview.
 """
 from __future__ import annotations
@@ -21,6 +23,7 @@ from studio.preview.panel import PreviewPanel
 from studio.timeline.panel import TimelinePanel
 from studio.timeline.properties import PropertiesPanel
 from studio.timeline.session import EMPTY_STORY, StorySession
+from studio.timeline.templates_panel import TemplatesPanel
 from studio.xmlview.xml_view import XmlView
 
 DEMO_STORY = ASSETS / "stories" / "demo.fml"
@@ -33,18 +36,22 @@ class StoryPanels:
         self.timeline = TimelinePanel(self.session)
         self.properties = PropertiesPanel(self.session)
         self.xml = XmlView(self.session)
+        self.templates = TemplatesPanel(self.session, self.timeline)
         self.preview = PreviewPanel(self.session)
         right = Qt.DockWidgetArea.RightDockWidgetArea
         self.timeline_dock = window.add_dock(self.timeline, "Timeline", Qt.DockWidgetArea.BottomDockWidgetArea)
         self.preview_dock = window.add_dock(self.preview, "Preview", right)
         self.properties_dock = window.add_dock(self.properties, "Properties", right)
         self.xml_dock = window.add_dock(self.xml, "FML source", right)
+        self.templates_dock = window.add_dock(self.templates, "Templates", right)
         window.tabifyDockWidget(self.properties_dock, self.xml_dock)
+        window.tabifyDockWidget(self.xml_dock, self.templates_dock)
         self.properties_dock.raise_()
         # the story is the studio's centre: give the timeline room under the editor tabs (once
         # the window has its size; a saved window state wins over this)
         QTimer.singleShot(0, self.arrange_docks)
         self.timeline.scene.edit_requested.connect(self.edit_properties)
+        self.templates.on_edit = self.edit_properties
         self.export_dialog: ExportDialog | None = None
         self._menu()
         window.project_changed.connect(self.project_changed)
@@ -58,7 +65,7 @@ class StoryPanels:
             # a laptop screen: the preview has the right column to itself; the block's
             # properties and the XML are tabs beside the history, on the left
             left = Qt.DockWidgetArea.LeftDockWidgetArea
-            for dock in (self.properties_dock, self.xml_dock):
+            for dock in (self.properties_dock, self.xml_dock, self.templates_dock):
                 window.addDockWidget(left, dock)    # (tabifying across areas is ignored)
                 window.tabifyDockWidget(window.undo_dock, dock)
             self.properties_dock.raise_()

@@ -18,12 +18,27 @@ class Batch(Command):
         self.label, self.commands = label, list(commands)
 
     def do(self) -> None:
-        for c in self.commands:
-            c.do()
+        self._quietly([c.do for c in self.commands])
 
     def undo(self) -> None:
-        for c in reversed(self.commands):
-            c.undo()
+        self._quietly([c.undo for c in reversed(self.commands)])
+
+    def _quietly(self, steps) -> None:
+        """Listeners hear once, after the last step: a step between may leave a story that does
+        not resolve (a template renamed before its behaviours are)."""
+        doc = next((c.doc for c in self.commands if isinstance(getattr(c, "doc", None), m.Document)),
+                   None)
+        if doc is None:
+            for step in steps:
+                step()
+            return
+        listeners, doc._listeners = doc._listeners, []
+        try:
+            for step in steps:
+                step()
+        finally:
+            doc._listeners = listeners
+        doc.changed(self.label)
 
 
 class ReplaceNode(Command):

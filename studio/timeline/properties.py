@@ -76,7 +76,8 @@ class PropertiesPanel(QWidget):
             lay = self.session.layout()
         except ShowFaceError:
             return None
-        return next((x for x in (*lay.blocks, *lay.groups, *lay.sections) if x.node is node), None)
+        # a behaviour is its group (the blocks from its template carry its node too)
+        return next((x for x in (*lay.groups, *lay.blocks, *lay.sections) if x.node is node), None)
 
     def show_item(self, item) -> None:
         self.node = None
@@ -100,6 +101,14 @@ class PropertiesPanel(QWidget):
         elif isinstance(item, Group):
             self.node = item.node
             self.title.setText(f"<b>{item.kind}</b> {item.start_ms / 1000:.2f}–{item.end_ms / 1000:.2f} s")
+        elif item is not None and getattr(item, "template", None) is not None:   # TemplatePart
+            self.node = item.node
+            if isinstance(item.node, m.Template):
+                self.title.setText(f"<b>template {item.node.name}</b> (renaming it renames its "
+                                   "behaviours)")
+            else:
+                self.title.setText(f"<b>{item.node.TAG}</b> in template <b>{item.template.name}"
+                                   "</b>: values may be {parameters}")
         else:
             self.title.setText("Select a block on the timeline")
 
@@ -128,6 +137,8 @@ class PropertiesPanel(QWidget):
 
     def _add(self, name: str, value: str) -> None:
         choices = CHOICES.get((self.node.TAG, name))
+        if isinstance(self.node, m.Behaviour) and name == "name":
+            choices = list(self.session.doc.model.templates)
         if choices:
             field = QComboBox()
             field.setEditable(True)
@@ -176,7 +187,12 @@ class PropertiesPanel(QWidget):
             self.fields[name].setStyleSheet("")
             return False
         try:
-            if name == "text":
+            if isinstance(node, m.Template) and name == "name":
+                from core.authoring.template_edits import rename_template
+                command = rename_template(self.session.doc, node, text)
+                if command is None:
+                    return False
+            elif name == "text":
                 command = SetTalkText(self.session.doc, node, text)
             else:
                 command = SetAttribute(self.session.doc, node, name, text or None)

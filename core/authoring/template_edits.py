@@ -1,0 +1,168 @@
+"""Editing the model's templates (thesis §3.3) without XML: create, rename, delete, fill, make one
+from a block of the story, and turn a value into a parameter. Each is one undoable command
+(core.fml.edits underneath, so the document's listeners — the timeline, the XML view — follow).
+
+A template is used by behaviours (`<behaviour name="greet" who="you"/>`), whose other
+attributes fill the template's `{who}` placeholders: renaming a template renames every
+behaviour recalling it, a new parameter is given to every behaviour with the value the template
+had, and a template still recalled cannot be deleted.
+"""
+from __future__ import annotations
+
+import re
+
+from core.authoring.commands import Batch, ReplaceNode
+from core.authoring.palette import new_move
+from core.commands import Command
+from core.errors import ShowFaceError
+from core.fml import model as m
+from core.fml.edits import AddNode, MoveNode, RemoveNode, SetAttribute, SetTalkText, _index_of
+from core.fml.templates import PLACEHOLDER, clone, placeholders
+
+NAME = re.compile(r"[A-Za-z_][\w\-.]*")
+CONTAINER_KINDS = {"seq": m.Seq, "par": m.Par}
+
+
+def uses(doc: m.Document, name: str) -> list[m.Behaviour]:
+    """Every behaviour (in the story or in another template) that recalls template `name`."""
+    return [n for n in doc.walk() if isinstance(n, m.Behaviour) and n.name == name]
+
+
+def template_of(doc: m.Document, node: m.Node) -> m.Template | None:
+    """The template `node` is in (or is), else None."""
+    while node is not None and not isinstance(node, m.Document):
+        if isinstance(node, m.Template):
+            return node
+        node = doc.parent_of(node)
+    return None
+
+
+def free_name(doc: m.Document, base: str = "template") -> str:
+    names = set(doc.model.templates)
+    if base not in names:
+        return base
+    k = 2
+    while f"{base}{k}" in names:
+        k += 1
+    return f"{base}{k}"
+
+
+def check_name(doc: m.Document, name: str, current: m.Template | None = None) -> str:
+    name = (name or "").strip()
+    if not NAME.fullmatch(name):
+        raise ShowFaceError(f"{name!r} is not a template name",
+                            hint="a letter or _ first, then letters, digits, _ - or .")
+    other = doc.model.templates.get(name)
+    if other is not None and other is not current:
+        raise ShowFaceError(f"the model has a template {name!r} already; choose another name")
+    return name
+
+
+def new_template(doc: m.Document, name: str | None = None, kind: str = "par") -> Command:
+    """An empty template (holding a par or seq to fill) after the model's other templates."""
+    name = check_name(doc, name or free_name(doc))
+    template = m.Template(name=name, children=[CONTAINER_KINDS[kind]()])
+    last = max((i for i, c in enumerate(doc.model.children) if isinstance(c, m.Template)), default=None)
+    command = AddNode(doc, doc.model, template, None if last is None else last + 1)
+    command.label = f"new template {name!r}"
+    return command
+
+
+def rename_template(doc: m.Document, template: m.Template, name: str) -> Command | None:
+    """Rename the template and every behaviour recalling it (one step)."""
+    name = check_name(doc, name, template)
+    if name == template.name:
+        return None
+    commands: list[Command] = [SetAttribute(doc, b, "name", name) for b in uses(doc, template.name)]
+    commands.insert(0, SetAttribute(doc, template, "name", name))
+    return Batch(f"rename template {template.name!r} to {name!r}", commands)
+
+
+def delete_template(doc: m.Document, template: m.Template) -> Command:
+    used = uses(doc, template.name)
+    if used:
+        raise ShowFaceError(f"template {template.name!r} is recalled by {len(used)} "
+                            f"behaviour{'s' if len(used) > 1 else ''}; delete "
+                            f"{'them' if len(used) > 1 else 'it'} from the story first")
+    command = RemoveNode(doc, template)
+    command.label = f"delete template {template.name!r}"
+    return command
+
+
+def add_part(doc: m.Document, holder: m.Node, kind: str, index: int | None = None) -> Command:
+    """A new move (talk, expr, hdmv, fap, nop) or an empty seq/par into a template or a
+    container inside one."""
+    if template_of(doc, holder) is None:
+        raise ShowFaceError("that is not part of a template")
+    if isinstance(holder, m.Excl):
+        raise ShowFaceError("an excl holds branches chosen by ev_val; add to a branch instead")
+    node = CONTAINER_KINDS[kind]() if kind in CONTAINER_KINDS else new_move(kind)
+    command = AddNode(doc, holder, node, index)
+    command.label = f"add <{node.TAG}> to template {template_of(doc, holder).name!r}"
+    return command
+
+
+def remove_part(doc: m.Document, node: m.Node) -> Command:
+    if isinstance(node, m.Template):
+        return delete_template(doc, node)
+    if template_of(doc, node) is None:
+        raise ShowFaceError("that is not part of a template")
+    return RemoveNode(doc, node)
+
+
+def shift_part(doc: m.Document, node: m.Node, step: int) -> Command | None:
+    """Move a part one place earlier (step -1) or later (+1) among its siblings."""
+    parent = doc.parent_of(node)
+    if template_of(doc, node) is None or isinstance(node, m.Template):
+        raise ShowFaceError("select a part of a template to move it")
+    i = _index_of(parent.children, node) + step
+    if not 0 <= i < len(parent.children):
+        return None
+    command = MoveNode(doc, node, parent, i)
+    command.label = f"move <{node.TAG}> {'up' if step < 0 else 'down'} in the template"
+    return command
+
+
+def template_from(doc: m.Document, node: m.Node, name: str | None = None) -> Command:
+    """Make a template of a block or group of the story, and put a behaviour recalling it in its
+    place (so the story plays as before). Its begin and ev_val stay with the behaviour (a begin
+    by a seq around it, as a behaviour has none)."""
+    if template_of(doc, node) is not None or not isinstance(node, m.STORY_ITEMS):
+        raise ShowFaceError("select a block or group of the story to make a template of it")
+    if isinstance(node, m.Behaviour):
+        raise ShowFaceError("this is a behaviour already: edit its template instead")
+    name = check_name(doc, name or free_name(doc))
+    body = clone(node)
+    body.begin = body.ev_val = None
+    template = m.Template(name=name, children=[body])
+    use = m.Behaviour(name=name, ev_val=node.ev_val)
+    place: m.Node = m.Seq(begin=node.begin, ev_val=node.ev_val, children=[use]) if node.begin else use
+    if node.begin:
+        use.ev_val = None
+    last = max((i for i, c in enumerate(doc.model.children) if isinstance(c, m.Template)), default=None)
+    return Batch(f"make template {name!r}", [
+        AddNode(doc, doc.model, template, None if last is None else last + 1),
+        ReplaceNode(doc, node, [place])])
+
+
+def make_parameter(doc: m.Document, node: m.Node, attr: str, param: str) -> Command:
+    """Turn `attr` of a template part into `{param}`: every behaviour recalling the template is
+    given `param` with the value the part had (so each plays as before and can then differ).
+    attr "text" is a talk's text."""
+    template = template_of(doc, node)
+    if template is None or node is template:
+        raise ShowFaceError("select a part of a template to give it a parameter")
+    if not re.fullmatch(r"[A-Za-z_][\w\-]*", param or "") or param in m.Behaviour.ATTRS:
+        raise ShowFaceError(f"{param!r} is not a parameter name", hint="letters, digits, _ or -")
+    value = node.text if attr == "text" else getattr(node, attr, None)
+    if value is None:
+        raise ShowFaceError(f"<{node.TAG}> has no {attr} to make a parameter of")
+    if PLACEHOLDER.fullmatch(value):
+        raise ShowFaceError(f"{attr} is the parameter {value} already")
+    if param in placeholders(template):
+        raise ShowFaceError(f"the template has a parameter {param!r} already; choose another name")
+    holder = "{" + param + "}"
+    commands: list[Command] = [SetTalkText(doc, node, holder) if attr == "text"
+                               else SetAttribute(doc, node, attr, holder)]
+    commands += [SetAttribute(doc, b, param, value) for b in uses(doc, template.name)]
+    return Batch(f"make {attr} a parameter {param!r} of template {template.name!r}", commands)

@@ -1,0 +1,118 @@
+"""Template editing as commands on the bundled demo story: create, fill, rename (behaviours
+follow), make from a story block (the story plays the same), parameters, delete (refused while
+recalled); each undoes exactly and the XML parses back to the same model."""
+from __future__ import annotations
+
+import pytest
+
+from core.authoring import template_edits as te
+from core.errors import ShowFaceError
+from core.fml import dumps, load, parse, resolve
+from core.fml import model as m
+
+
+@pytest.fixture
+def demo(assets):
+    return load(assets / "stories" / "demo.fml")
+
+
+def _moves(doc):
+    return [(mv.kind, round(mv.start_ms), round(mv.end_ms)) for mv in resolve(doc).moves]
+
+
+def _roundtrip(doc):
+    again = parse(dumps(doc))
+    assert again == doc
+    return again
+
+
+def test_new_template_fill_and_use(demo):
+    before = dumps(demo)
+    new = te.new_template(demo)
+    new.do()
+    template = demo.model.templates["template"]
+    assert isinstance(template.children[0], m.Par)
+    te.add_part(demo, template.children[0], "talk").do()
+    te.add_part(demo, template.children[0], "expr").do()
+    assert [c.TAG for c in template.children[0].children] == ["talk", "expr"]
+    _roundtrip(demo)
+    with pytest.raises(ShowFaceError, match="not part of a template"):
+        te.add_part(demo, demo.story.children[1].children[0], "talk")
+    assert te.free_name(demo) == "template2"
+    with pytest.raises(ShowFaceError, match="already"):
+        te.new_template(demo, "greet")
+    with pytest.raises(ShowFaceError, match="not a template name"):
+        te.new_template(demo, "two words")
+    new.undo()
+    assert "template" not in demo.model.templates
+    assert dumps(demo).count("<template") == before.count("<template")
+
+
+def test_rename_renames_every_use(demo):
+    plays = _moves(demo)
+    command = te.rename_template(demo, demo.model.templates["greet"], "welcome")
+    command.do()
+    assert set(demo.model.templates) == {"welcome"}
+    assert all(b.name == "welcome" for b in te.uses(demo, "welcome")) and te.uses(demo, "welcome")
+    assert _moves(demo) == plays
+    _roundtrip(demo)
+    command.undo()
+    assert set(demo.model.templates) == {"greet"} and te.uses(demo, "greet")
+    assert te.rename_template(demo, demo.model.templates["greet"], "greet") is None
+
+
+def test_delete_is_refused_while_recalled(demo):
+    greet = demo.model.templates["greet"]
+    with pytest.raises(ShowFaceError, match="recalled by 1 behaviour"):
+        te.delete_template(demo, greet)
+    te.new_template(demo, "spare").do()
+    command = te.delete_template(demo, demo.model.templates["spare"])
+    command.do()
+    assert "spare" not in demo.model.templates
+    command.undo()
+    assert "spare" in demo.model.templates
+
+
+def test_template_from_a_story_block_plays_the_same(demo):
+    plays = _moves(demo)
+    before = dumps(demo)
+    seq = demo.story.children[1].children[0].children[1]          # <seq begin="300"> of head moves
+    assert isinstance(seq, m.Seq) and seq.begin == "300"
+    command = te.template_from(demo, seq, "nod")
+    command.do()
+    assert "nod" in demo.model.templates
+    assert demo.model.templates["nod"].children[0].begin is None
+    place = demo.story.children[1].children[0].children[1]
+    assert isinstance(place, m.Seq) and place.begin == "300"
+    assert isinstance(place.children[0], m.Behaviour) and place.children[0].name == "nod"
+    assert _moves(demo) == plays                                   # the story plays as before
+    _roundtrip(demo)
+    command.undo()
+    assert dumps(demo) == before
+
+
+def test_make_parameter_keeps_each_use(demo):
+    plays = _moves(demo)
+    expr = demo.model.templates["greet"].children[0].children[1]
+    command = te.make_parameter(demo, expr, "duration", "length")
+    command.do()
+    assert expr.duration == "{length}"
+    assert te.uses(demo, "greet")[0].params["length"] == "1200"
+    assert _moves(demo) == plays
+    _roundtrip(demo)
+    with pytest.raises(ShowFaceError, match="already"):
+        te.make_parameter(demo, expr, "type", "who")
+    command.undo()
+    assert expr.duration == "1200" and "length" not in te.uses(demo, "greet")[0].params
+
+
+def test_shift_and_remove_parts(demo):
+    par = demo.model.templates["greet"].children[0]
+    talk, expr = par.children
+    te.shift_part(demo, expr, -1).do()
+    assert par.children == [expr, talk]
+    assert te.shift_part(demo, expr, -1) is None
+    te.remove_part(demo, talk).do()
+    assert par.children == [expr]
+    with pytest.raises(ShowFaceError):
+        te.remove_part(demo, demo.story.children[1].children[0])

@@ -1,0 +1,135 @@
+"""Templates made, filled, renamed, parameterised, placed and deleted from the Templates dock
+and the Properties panel, never typing XML: each step is one undo step and the XML view shows
+the same model."""
+from __future__ import annotations
+
+import pytest
+from PySide6.QtCore import QPointF, Qt
+from PySide6.QtGui import QDropEvent
+
+from core.fml import dumps, parse
+from core.fml import model as m
+from studio.timeline.templates_panel import TemplatePart
+from tests.studio.gui_driving import click
+
+
+@pytest.fixture
+def panels(window):
+    panels = window.story
+    window.resizeDocks([panels.timeline_dock], [420], Qt.Orientation.Vertical)
+    panels.timeline.view.setMinimumWidth(900)
+    panels.templates_dock.show()
+    panels.templates_dock.raise_()
+    panels.timeline.scene.flush()
+    return panels
+
+
+def _row_y(scene, key):
+    row = next(r for r in scene.geometry.rows if r.key == key)
+    return row.top + row.height / 2
+
+
+def _in_step(panels):
+    assert parse(panels.xml.editor.toPlainText()) == panels.session.doc
+
+
+def test_make_fill_rename_and_place_a_template(qtbot, panels, window):
+    tp, props, session, tl = panels.templates, panels.properties, panels.session, panels.timeline
+    original = dumps(session.doc)
+    start = window.undo_stack.index()
+    assert tp.tree.topLevelItem(0).text(0) == "greet(smile, who)  · used 1×"
+    qtbot.mouseClick(tp.buttons["new"], Qt.MouseButton.LeftButton)
+    template = session.doc.model.templates["template"]
+    par = template.children[0]
+    tp.tree.setCurrentItem(tp.item_of(par))
+    next(a for a in tp.add_menu.actions() if a.text() == "Talk").trigger()
+    talk = par.children[0]
+    assert isinstance(talk, m.Talk) and isinstance(session.selection, TemplatePart)
+    assert props.node is talk                               # the part is in Properties
+    assert props.set_value("text", "Welcome, {guest}!")
+    assert talk.text == "Welcome, {guest}!"
+    assert "{guest}" in panels.xml.editor.toPlainText()
+    next(a for a in tp.add_menu.actions() if a.text() == "Expression").trigger()
+    expr = par.children[1]
+    assert isinstance(expr, m.Expr) and tp.selected_node() is expr
+    assert props.set_value("val", "{joy}")
+    assert not props.set_value("duration", "soon")          # not a time: refused, field red
+    assert props.error.text()
+    # rename in the Properties panel (the template row selected)
+    tp.tree.setCurrentItem(tp.item_of(template))
+    assert props.set_value("name", "welcome")
+    assert set(session.doc.model.templates) == {"greet", "welcome"}
+    _in_step(panels)
+    # place it in the story: Place arms the timeline, a click puts the behaviour there
+    qtbot.mouseClick(tp.buttons["place"], Qt.MouseButton.LeftButton)
+    assert tl.scene.tool == ("behaviour", "welcome")
+    click(tl.view, tl.scene.geometry.x(2500), _row_y(tl.scene, "speech"))
+    tl.scene.flush()
+    use = next(n for n in session.doc.walk() if isinstance(n, m.Behaviour) and n.name == "welcome")
+    assert use.params == {"guest": "50", "joy": "50"}
+    group = next(g for g in session.layout().groups if g.node is use)
+    session.select(group)
+    assert props.set_value("guest", "Ada")
+    tl.scene.flush()
+    hello = next(b for b in session.layout().blocks if b.label == "Welcome, Ada!")
+    assert not hello.editable and hello.start_ms == pytest.approx(2500, abs=41)
+    qtbot.waitUntil(lambda: tp.tree.topLevelItem(1).text(0) == "welcome(guest, joy)  · used 1×",
+                    timeout=2000)                            # the tree follows the document
+    _in_step(panels)
+    window.grab().save("/tmp/templates.png")
+    # delete refused while it is used; every step undoes
+    tp.tree.setCurrentItem(tp.item_of(session.doc.model.templates["welcome"]))
+    assert not tp.delete()
+    assert "recalled by 1 behaviour" in window.statusBar().currentMessage()
+    assert window.undo_stack.index() - start == 8
+    while window.undo_stack.index() > start:
+        window.undo_stack.undo()
+    assert dumps(session.doc) == original
+    _in_step(panels)
+
+
+def test_template_from_a_timeline_block_and_drag_one_in(qtbot, panels, window):
+    from PySide6.QtCore import QMimeData
+    tp, session, tl = panels.templates, panels.session, panels.timeline
+    talk = next(b for b in session.layout().blocks if "ShowFace" in b.label)
+    p = tl.block_point(talk.id)
+    click(tl.view, p.x(), p.y())
+    before = [(b.label, b.start_ms) for b in session.layout().blocks]
+    qtbot.mouseClick(tp.buttons["from"], Qt.MouseButton.LeftButton)
+    assert "template" in session.doc.model.templates
+    tl.scene.flush()
+    after = [(b.label, b.start_ms) for b in session.layout().blocks]
+    assert after == before                                   # the story plays the same
+    made = next(b for b in session.layout().blocks if "ShowFace" in b.label)
+    assert not made.editable                                 # it comes from the template now
+    assert window.undo_stack.undoText() == "make template 'template'"
+    # a part moved down, then the template dragged onto the timeline as a new behaviour
+    tp.tree.setCurrentItem(tp.item_of(session.doc.model.templates["greet"].children[0].children[0]))
+    qtbot.mouseClick(tp.buttons["down"], Qt.MouseButton.LeftButton)
+    assert [c.TAG for c in session.doc.model.templates["greet"].children[0].children] == ["expr", "talk"]
+    item = tp.item_of(session.doc.model.templates["template"])
+    mime = tp.tree.mimeData([item])
+    row = next(r for r in tl.scene.geometry.rows if r.key == "speech")
+    at = tl.view.mapFromScene(QPointF(tl.scene.geometry.x(9000), row.top + 10))
+    tl.view.dropEvent(QDropEvent(QPointF(at), Qt.DropAction.CopyAction, mime,
+                                 Qt.MouseButton.LeftButton, Qt.KeyboardModifier.NoModifier))
+    tl.scene.flush()
+    uses = [n for n in session.doc.walk() if isinstance(n, m.Behaviour) and n.name == "template"]
+    assert len(uses) == 2
+    _in_step(panels)
+    assert isinstance(mime, QMimeData)
+
+
+def test_rename_in_the_tree_and_parameter(qtbot, panels):
+    tp, session = panels.templates, panels.session
+    item = tp.item_of(session.doc.model.templates["greet"])
+    item.setText(0, "hello")                                 # what typing in the row does
+    qtbot.waitUntil(lambda: "hello" in session.doc.model.templates, timeout=2000)
+    assert all(b.name == "hello" for b in session.doc.walk() if isinstance(b, m.Behaviour))
+    expr = session.doc.model.templates["hello"].children[0].children[1]
+    tp.tree.setCurrentItem(tp.item_of(expr))
+    assert tp.make_parameter("duration", "length")
+    assert expr.duration == "{length}"
+    use = next(b for b in session.doc.walk() if isinstance(b, m.Behaviour))
+    assert use.params["length"] == "1200"
+    _in_step(panels)
