@@ -53,10 +53,9 @@ def _label(node: m.Node) -> str:
     return text if len(text) <= 24 else text[:23] + "…"
 
 
-def reorder(doc: m.Document, lay: Layout, node: m.Node, start_ms: float, new_start_ms: float,
-            new_end_ms: float) -> Command | None:
-    """A MoveNode when the dragged node's new middle passes a sibling in its seq or act; None
-    when it stays in its place (or its parent does not play its children in order)."""
+def _new_place(doc: m.Document, lay: Layout, node: m.Node, start_ms: float, new_start_ms: float,
+               new_end_ms: float):
+    """(parent, new index, the siblings without node) when the drag changes node's place."""
     parent = doc.parent_of(node)
     if not isinstance(parent, ORDERED):
         return None
@@ -67,8 +66,33 @@ def reorder(doc: m.Document, lay: Layout, node: m.Node, start_ms: float, new_sta
     new = insertion_index(lay, parent.children, node, lead)
     if new == old:
         return None
-    others = [c for c in parent.children if c is not node]
-    where = f"before {_label(others[new])!r}" if new < len(others) else f"after {_label(others[-1])!r}"
+    return parent, new, [c for c in parent.children if c is not node]
+
+
+def reorder_hint(doc: m.Document, lay: Layout, node: m.Node, start_ms: float, new_start_ms: float,
+                 new_end_ms: float) -> tuple[str, float] | None:
+    """While dragging: what letting go here would do ("before 'Hello'") and the time of the
+    place it would go to (the start of the sibling it goes before, or the end of the last)."""
+    found = _new_place(doc, lay, node, start_ms, new_start_ms, new_end_ms)
+    if found is None:
+        return None
+    _parent, new, others = found
+    if new < len(others):
+        span = span_of(lay, others[new])
+        return f"before {_label(others[new])!r}", span[0] if span else new_start_ms
+    span = span_of(lay, others[-1])
+    return f"after {_label(others[-1])!r}", span[1] if span else new_end_ms
+
+
+def reorder(doc: m.Document, lay: Layout, node: m.Node, start_ms: float, new_start_ms: float,
+            new_end_ms: float) -> Command | None:
+    """A MoveNode when the dragged node's leading edge passes a sibling in its seq or act; None
+    when it stays in its place (or its parent does not play its children in order)."""
+    found = _new_place(doc, lay, node, start_ms, new_start_ms, new_end_ms)
+    if found is None:
+        return None
+    parent, new, _others = found
+    where, _t = reorder_hint(doc, lay, node, start_ms, new_start_ms, new_end_ms)
     command = MoveNode(doc, node, parent, new)
     command.label = f"move <{node.TAG}> {where}"
     return command

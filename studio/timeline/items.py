@@ -103,12 +103,15 @@ class BlockItem(LabelledRect):
         self.setRect(QRectF(g.x(start), top, max(2.0, g.x(end) - g.x(start)), rect.height()))
         self.label.setPos(self.rect().left() + 3, top + 1)
         self.controller.show_drag_time(start if mode != "end" else end)
+        if mode == "move":
+            self.controller.show_reorder(self.block, start, end)
 
     def mouseReleaseEvent(self, event) -> None:
         if self._drag is None:
             return
         mode, x0, _rect, y0 = self._drag
         self._drag = None
+        self.controller.show_reorder(None)
         dx = event.scenePos().x() - x0
         if abs(dx) < 1.0 and abs(event.scenePos().y() - y0) < 1.0:
             return                          # a click: the block is selected, nothing moved
@@ -170,6 +173,8 @@ class GroupItem(LabelledRect):
             self.setRect(QRectF(rect.left(), rect.top(), max(4.0, rect.width() + dx), rect.height()))
         else:
             self.setRect(rect.translated(dx, 0))
+            start = self.group.start_ms + dx / self.controller.geometry.px_per_ms
+            self.controller.show_reorder(self.group, start, start + self.group.end_ms - self.group.start_ms)
         self.label.setPos(self.rect().left() + 3, rect.top() + 1)
 
     def mouseReleaseEvent(self, event) -> None:
@@ -177,6 +182,7 @@ class GroupItem(LabelledRect):
             return
         mode, x0, _rect = self._drag
         self._drag = None
+        self.controller.show_reorder(None)
         dx = event.scenePos().x() - x0
         if abs(dx) < 1.0:
             return

@@ -14,7 +14,7 @@ from PySide6.QtWidgets import QGraphicsLineItem, QGraphicsRectItem, QGraphicsSce
 from core.authoring import block_edits as be
 from core.authoring.layout import MAIN, Block, Group, Section
 from core.authoring.palette import add_block, move_to_lane, new_behaviour, new_move
-from core.authoring.reorder import drop_block, drop_group, move_into
+from core.authoring.reorder import drop_block, drop_group, move_into, reorder_hint
 from core.authoring.snapping import snap, snap_span
 from core.errors import ShowFaceError
 from studio.timeline.geometry import HEADER_W, RULER_H, VISEME_H, GROUP_ROW, Geometry
@@ -52,6 +52,7 @@ class TimelineScene(QGraphicsScene):
         session.time_changed.connect(self._move_playhead)
         self.playhead = None
         self.loop_item = None
+        self.reorder_mark = None
         self.flush()
 
     # ---- building ------------------------------------------------------------------------
@@ -86,6 +87,11 @@ class TimelineScene(QGraphicsScene):
         self.playhead.setZValue(10)
         _passive(self.playhead)
         self.addItem(self.playhead)
+        self.reorder_mark = _passive(QGraphicsLineItem())    # where a dragged block would go
+        self.reorder_mark.setPen(QPen(QColor("#ff9800"), 3))
+        self.reorder_mark.setZValue(11)
+        self.reorder_mark.setVisible(False)
+        self.addItem(self.reorder_mark)
         self.loop_item = _passive(QGraphicsRectItem())
         self.loop_item.setBrush(QBrush(QColor(66, 133, 244, 45)))
         self.loop_item.setPen(QPen(Qt.PenStyle.NoPen))
@@ -229,6 +235,28 @@ class TimelineScene(QGraphicsScene):
 
     def show_drag_time(self, t_ms: float) -> None:
         self._move_playhead(t_ms, follow=False)
+
+    def show_reorder(self, block: Block | Group | None, start: float = 0.0, end: float = 0.0) -> str | None:
+        """While a block or group is dragged: mark the place it would take among its siblings
+        in a seq (and say so in the status bar); None and no mark when it keeps its place."""
+        hint = None
+        if block is not None and self.layout is not None and getattr(block, "editable", True):
+            try:
+                hint = reorder_hint(self.session.doc, self.layout, block.node, block.start_ms,
+                                    start, end)
+            except ShowFaceError:
+                hint = None
+        if self.reorder_mark is None:
+            return None
+        if hint is None:
+            self.reorder_mark.setVisible(False)
+            return None
+        x = self.geometry.x(hint[1])
+        self.reorder_mark.setLine(x, RULER_H, x, self.geometry.height)
+        self.reorder_mark.setVisible(True)
+        if self.session.window is not None:
+            self.session.window.status(f"let go to move it {hint[0]}")
+        return hint[0]
 
     def _show_loop(self) -> None:
         loop = self.session.loop_range

@@ -4,11 +4,11 @@ XML view follows."""
 from __future__ import annotations
 
 import pytest
-from PySide6.QtCore import Qt
+from PySide6.QtCore import QEvent, Qt
 
 from core.fml import parse
 from tests.core.authoring.test_reorder import STORY
-from tests.studio.gui_driving import drag
+from tests.studio.gui_driving import drag, send_mouse
 
 
 @pytest.fixture
@@ -31,7 +31,15 @@ def test_drag_a_block_before_its_neighbour(qtbot, panels, window):
     smile = next(b for b in session.layout().blocks if "smile 50" in b.label)
     p = tl.block_point(smile.id)
     count = window.undo_stack.count()
-    drag(tl.view, (p.x(), p.y()), (p.x() - 1000 * g.px_per_ms, p.y()))
+    # half-way through the drag the place it would take is marked: before the pause, at 0 s
+    send_mouse(tl.view, QEvent.Type.MouseButtonPress, p.x(), p.y())
+    send_mouse(tl.view, QEvent.Type.MouseMove, p.x() - 1000 * g.px_per_ms, p.y())
+    assert tl.scene.reorder_mark.isVisible()
+    assert tl.scene.reorder_mark.line().x1() == pytest.approx(g.x(0.0))
+    assert "before 'pause'" in window.statusBar().currentMessage()
+    send_mouse(tl.view, QEvent.Type.MouseButtonRelease, p.x() - 1000 * g.px_per_ms, p.y())
+    tl.scene.flush()
+    assert not tl.scene.reorder_mark.isVisible()
     tl.scene.flush()
     assert _seq_children(session.doc) == ["expr", "nop", "hdmv"]
     assert window.undo_stack.count() == count + 1
