@@ -33,9 +33,15 @@ PLAY = """(async (mode) => {
   await p.stop();
   p.sync = mode.sync; p.sound = mode.sound; p.simulateJitter(mode.jitter, 7); p.resetStats();
   const frames = [], starts = {}, presents = [];
-  let received = 0, paused = false;
+  let received = 0, paused = false, last = null, gaps = [];
   const onFrame = () => { received += 1; };
-  const onAudio = (e) => { starts[e.detail.index] = e.detail.start; };
+  const onAudio = (e) => {          // a gap: a block came too late to follow the last one
+    const d = e.detail;
+    if (last !== null && d.start !== null && Math.abs(d.start - last.end) > 1e-4)
+      gaps.push([d.index, Math.round((d.start - last.end) * 1000)]);
+    if (d.start !== null) last = {end: d.start + d.samples / p.info.sample_rate};
+    starts[d.index] = d.start;
+  };
   const onPresent = (e) => presents.push({...e.detail, block_start: starts[e.detail.index] ?? null});
   p.addEventListener("frame", onFrame); p.addEventListener("audio", onAudio);
   p.addEventListener("present", onPresent);
@@ -56,7 +62,7 @@ PLAY = """(async (mode) => {
     p.removeEventListener(n, f);
   p.simulateJitter(0);
   const s = p.stats;
-  return {presents, received, paused, drawn: s.drawn, dropped: s.dropped, early: s.early,
+  return {presents, received, paused, gaps, drawn: s.drawn, dropped: s.dropped, early: s.early,
           mean: s.offsetMean, max: s.offsetMax, offsets: s.offsets.length, fps: p.drawnFps,
           audioState: p.audioState, clock: p.clock};
 })"""
@@ -78,6 +84,7 @@ def _play(browser, story: str, **mode) -> dict:
 def _summary(r: dict) -> dict:
     offs = [p["offset_ms"] for p in r["presents"]]
     return {"drawn": r["drawn"], "dropped": r["dropped"], "fps": round(r["fps"], 2),
+            "sound_gaps": len(r["gaps"]), "gaps": r["gaps"],
             "mean": round(sum(offs) / len(offs), 1), "max": round(max(map(abs, offs)), 1),
             "min": round(min(offs), 1), "spread": round(max(offs) - min(offs), 1),
             "within": sum(abs(o) <= FRAME_MS for o in offs) / len(offs)}
