@@ -4,6 +4,7 @@ library, which a fresh machine may lack. Importing core never fails for that; pl
 from __future__ import annotations
 
 import functools
+import sys
 
 
 @functools.lru_cache(maxsize=1)
@@ -15,11 +16,33 @@ def _probe():
                       "install it (Debian/Ubuntu: apt-get install libportaudio2) to hear playback")
     except Exception as exc:  # pragma: no cover - any other import failure
         return None, f"no sound: sounddevice failed to load ({exc})"
-    try:
-        sounddevice.query_devices(kind="output")
-    except Exception as exc:
-        return None, f"no sound: no output device ({exc})"
+    if not _plays(sounddevice):
+        return None, "no sound: no output device (PortAudio lists none that plays)"
     return sounddevice, None
+
+
+def _plays(sd) -> bool:
+    try:
+        sd.query_devices(kind="output")
+        return True
+    except Exception:
+        return fallback_output(sd) is not None
+
+
+def fallback_output(sd):
+    """The device to play on when PortAudio has no default output (a JACK server alone
+    leaves it without one): the first device that plays. None where the default works (or
+    `sd` cannot tell: a stand-in for tests)."""
+    try:
+        sd.query_devices(kind="output")
+        return None
+    except Exception:
+        pass
+    try:
+        devices = sd.query_devices()
+    except Exception:
+        return None
+    return next((d["index"] for d in devices if d["max_output_channels"] > 0), None)
 
 
 def sound_available() -> tuple[bool, str | None]:
@@ -31,3 +54,14 @@ def sound_available() -> tuple[bool, str | None]:
 def sounddevice_module():
     """The sounddevice module, or None when sound is unavailable (see sound_available)."""
     return _probe()[0]
+
+
+def refresh_sound() -> tuple[bool, str | None]:
+    """Look for sound devices again (PortAudio lists them once, when it starts): after a
+    sound server started or the ALSA configuration changed. No stream may be open."""
+    module = sys.modules.get("sounddevice")  # loaded even when it found no device
+    if module is not None:
+        module._terminate()   # sounddevice's own pair: Pa_Terminate, then Pa_Initialize
+        module._initialize()
+    _probe.cache_clear()
+    return sound_available()

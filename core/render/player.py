@@ -6,10 +6,12 @@
     player.play(); player.set_event("user", 1); player.wait()
 
 Frames are made ahead on worker threads into a bounded window (core.render.mixer's idea) and
-shown when the clock reaches them. The clock is the sound card's when sound plays (samples
-played / rate), so lip-sync holds under load; without PortAudio it is the wall clock and
-`sound_note` says why. A frame whose time has passed is dropped; sound never is (every block
-goes to the device and to `on_audio` callbacks, in order).
+shown when the clock reaches them. The clock is the sound card's when sound plays (the sample
+being heard, from PortAudio's timing: core.render.play_clock), so lip-sync holds under load;
+without PortAudio, or with a device that cannot be a clock (not opened, not paced in real time,
+stalled), it is the wall clock and `sound_note` says why. A frame whose time has passed is
+dropped; sound never is (every block goes to the device and to `on_audio` callbacks, in order;
+`underruns` counts the device's own underflows).
 
 Events go into a log with the time they were set, and edits of the document re-resolve it:
 either way the new program takes effect at the next frame, and every frame stays a pure
@@ -32,12 +34,13 @@ from core.fml.state import FaceState
 from core.render.clock import frame_at_ms, frame_time_ms, frames_in_ms
 from core.render.generators import make_generator
 from core.render.mixer import default_workers
+from core.render.play_clock import SoundCardClock, WallClock
 from core.render.protocols import MixedFrame
 from core.render.reader import reader_for
 from core.render.speech_track import UtteranceCache
 from core.render.splitter import Program, build_program
 from core.render.threads import single_threaded_kernels
-from core.sound import sound_available, sounddevice_module
+from core.sound import fallback_output, sound_available, sounddevice_module
 
 STOPPED, PLAYING, PAUSED = "stopped", "playing", "paused"
 
@@ -45,7 +48,7 @@ STOPPED, PLAYING, PAUSED = "stopped", "playing", "paused"
 class Player:
     def __init__(self, character, *, size: int = 512, generator: str = "fix",
                  fps=None, workers: int | None = None, ahead: int = 8,
-                 sound: bool = True):
+                 sound: bool = True, device=None):
         self.character = character
         self.generator = make_generator(generator, character, size)
         self.utterances = UtteranceCache(character.voice())
@@ -53,6 +56,7 @@ class Player:
         self.workers = workers or default_workers()
         self.ahead = max(1, ahead)
         self._sd = sounddevice_module() if sound else None
+        self.device = device          # a PortAudio device (index or name); None: the default
         ok, why = sound_available()
         self.clock_kind = "audio" if self._sd is not None else "wall"
         self.sound_note = None if self._sd is not None else (why if sound else "sound turned off")
@@ -74,6 +78,9 @@ class Player:
         self._position_ms = 0.0
         self._start_ms = 0.0          # where play() starts: a seek, or after the paused frame
         self.shown = self.dropped = 0
+        self.underruns = 0            # output underflows the sound device reported
+        self._clock = None            # the playing clock (core.render.play_clock)
+        self._rebuild_s = 0.0
         self.error: BaseException | None = None          # a bug on the playback thread
         self.edit_error: ShowFaceError | None = None     # why the last edit could not play
 
@@ -96,7 +103,9 @@ class Player:
         self.stop()
         doc = reader_for(source).read()
         initial = [(str(n), str(v), 0.0) for n, v in dict(events or {}).items()]
+        t0 = time.monotonic()
         program = build_program(doc, self.utterances, fps=self.fps, events=initial)
+        self._rebuild_s = time.monotonic() - t0     # how long a rebuild takes (see _event_time)
         with self._lock:
             if self._unsubscribe:
                 self._unsubscribe()
@@ -112,8 +121,10 @@ class Player:
 
     def _rebuild(self) -> None:
         with self._lock:
+            t0 = time.monotonic()
             program = build_program(self._doc, self.utterances, fps=self.fps,
                                     events=list(self._events))
+            self._rebuild_s = time.monotonic() - t0
             self._set_program(program)
 
     def _document_changed(self, doc, what: str) -> None:
@@ -144,16 +155,32 @@ class Player:
         return self._position_ms
 
     def set_event(self, name: str, value, at_ms: float | None = None) -> None:
-        """Set an FML event now (at the playing position) or at `at_ms`; an excl waiting for it
-        takes the matching branch from then on."""
+        """Set an FML event now or at `at_ms`; an excl waiting for it takes the matching branch
+        from then on. Now is the playing position, or with the sound card just past the sound
+        it already holds (see `events` for the time it was set at)."""
         with self._lock:
-            at = self._position_ms if at_ms is None else float(at_ms)
+            at = self._event_time() if at_ms is None else float(at_ms)
             self._events.append((str(name), str(value), at))
             try:
                 self._rebuild()
             except ShowFaceError:
                 self._events.pop()
                 raise
+
+    @property
+    def events(self) -> list[tuple[str, str, float]]:
+        """The event log: (name, value, set at ms), the values before playing at 0."""
+        return list(self._events)
+
+    def _event_time(self) -> float:
+        """Now, for an event set while playing. The sound card already holds the next tens of
+        ms, made from the old program: the event takes effect past them (and past the time the
+        rebuild takes), so an answer's speech is heard whole; the frames follow the sound."""
+        written = getattr(self._clock, "written_ms", None)
+        written = written() if written is not None else None
+        if written is None:
+            return self._position_ms
+        return max(self._position_ms, written + 2000.0 * self._rebuild_s + 10.0)
 
     # ---- pure rendering -----------------------------------------------------------------
     def state_at(self, t_ms: float) -> FaceState:
@@ -236,14 +263,12 @@ class Player:
         prog = self.program
         rate = prog.splitter.rate
         start = int(math.ceil(frames_in_ms(self._start_ms, rate) - 1e-9))
-        clock = (_AudioClock(self, start, rate) if self._sd is not None
-                 else _WallClock(frame_time_ms(start, rate)))
         window: deque = deque()
         generation = self._generation
         i = start
         with single_threaded_kernels(), \
                 ThreadPoolExecutor(self.workers, thread_name_prefix="showface-play") as pool:
-            clock.start()
+            clock = self._clock = self._start_clock(prog, start, rate)
             try:
                 while not self._stop.is_set():
                     prog = self._program
@@ -255,12 +280,18 @@ class Player:
                     sp = prog.splitter
                     endless = sp.pending is not None        # an excl waits: idle until answered
                     if not endless and i >= sp.frame_count:
-                        return True
+                        # the last frame stays up for its length: the end is when it is heard
+                        if not self._sleep_until(clock, frame_time_ms(i, rate)):
+                            break
+                        if self._generation == generation:
+                            return True
+                        continue
                     nxt = window[-1][0] + 1 if window else i
                     while len(window) < self.ahead and (endless or nxt < sp.frame_count):
                         window.append((nxt, pool.submit(self._make, prog, nxt)))
                         nxt += 1
                     now = clock.now_ms()
+                    self._note_clock(clock)
                     late = (int(math.floor(frames_in_ms(now, rate)))
                             if now > frame_time_ms(i + 1, rate) else i)
                     while window and window[0][0] < late:   # its time has passed: drop the frame
@@ -286,10 +317,40 @@ class Player:
                     self.shown += 1
                     i = idx + 1
             finally:
+                self._clock = None
                 clock.close()
+                self.underruns += clock.underruns
+                self._note_clock(clock)
                 for _, fut in window:
                     fut.cancel()
         return False
+
+    def _start_clock(self, prog: Program, start: int, rate: Fraction):
+        """The sound card's clock from frame `start`, or the wall clock (saying why) when
+        there is no sound or the device cannot be opened."""
+        if self._sd is not None:
+            sr = prog.audio.sample_rate
+            first = int(round(Fraction(start * sr * rate.denominator, rate.numerator)))
+            device = self.device if self.device is not None else fallback_output(self._sd)
+            clock = SoundCardClock(self._sd, lambda: self.program.track.audio, sr, first,
+                                   device=device)
+            try:
+                clock.start()
+                return clock
+            except Exception as exc:  # PortAudioError, a device's refusal: play on silently
+                clock.close()
+                clock.note = f"no sound: the sound device could not be opened ({exc})"
+                self._note_clock(clock)
+        clock = WallClock(frame_time_ms(start, rate))
+        clock.start()
+        return clock
+
+    def _note_clock(self, clock) -> None:
+        # a device that failed once is not tried again: later plays use the wall clock
+        if clock.note and self._sd is not None:
+            self._sd = None
+            self.clock_kind = "wall"
+            self.sound_note = clock.note
 
     def _make(self, prog: Program, index: int) -> MixedFrame:
         sp = prog.splitter
@@ -310,55 +371,3 @@ class Player:
                 return True
             self._stop.wait(min(wait, 20.0) / 1000.0)
         return False
-
-
-class _WallClock:
-    def __init__(self, origin_ms: float):
-        self.origin = origin_ms
-        self.t0 = 0.0
-
-    def start(self) -> None:
-        self.t0 = time.monotonic()
-
-    def now_ms(self) -> float:
-        return self.origin + 1000.0 * (time.monotonic() - self.t0)
-
-    def close(self) -> None:
-        pass
-
-
-class _AudioClock:
-    """The sound card's clock: the story time of the samples played so far. The stream pulls
-    the current program's track, so an event or an edit is heard at once."""
-
-    def __init__(self, player: Player, start_frame: int, rate: Fraction):
-        self.player = player
-        prog = player.program
-        self.sr = prog.audio.sample_rate
-        self.cursor = int(round(Fraction(start_frame * self.sr * rate.denominator, rate.numerator)))
-        self.origin_ms = 1000.0 * self.cursor / self.sr
-        self.stream = None
-
-    def _callback(self, outdata, frames, time_info, status) -> None:
-        audio = self.player.program.track.audio
-        a = self.cursor
-        piece = audio[a:a + frames] if a < len(audio) else audio[:0]
-        outdata[:len(piece), 0] = piece
-        outdata[len(piece):, 0] = 0.0
-        self.cursor += frames
-
-    def start(self) -> None:
-        sd = self.player._sd
-        self.stream = sd.OutputStream(samplerate=self.sr, channels=1, dtype="float32",
-                                      callback=self._callback)
-        self.stream.start()
-
-    def now_ms(self) -> float:
-        latency = float(getattr(self.stream, "latency", 0.0) or 0.0)
-        return max(self.origin_ms, 1000.0 * self.cursor / self.sr - 1000.0 * latency)
-
-    def close(self) -> None:
-        if self.stream is not None:
-            self.stream.stop()
-            self.stream.close()
-            self.stream = None
