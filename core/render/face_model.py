@@ -236,9 +236,10 @@ def _load_library(character, features) -> dict:
 # puts the lower lip to the upper teeth.
 LIP_CLOSING = {"m": 1.0, "v": 1.0}
 # the closing share from which the lips are sealed: the viseme track fades each run over up to
-# two frames, so a one- or two-frame m never reaches weight 1 (0.83 at 25 fps) though the lips
-# stay shut for the whole stop; a neighbour's share (<= 0.5) only half closes them
-LIP_SEAL = 0.75
+# two frames, so a short m never reaches weight 1 (0.83 of a two-frame run at 25 fps, 0.71 of a
+# one-frame b between vowels) though the lips stay shut for the whole stop; a neighbour's
+# share (at most a half) only partly closes them
+LIP_SEAL = 2 / 3
 CHIN_FOLLOWS = 0.5  # of the lower lip's middle motion: closing lips raise the jaw only partly
 
 
