@@ -106,9 +106,7 @@ class PlayerWidget(QWidget):
     # ---- transport ------------------------------------------------------------------------
     def play(self) -> None:
         self._reporting(self.player.play)
-        if self._sound and self.sound_note and not self._noticed:
-            self._noticed = True
-            self.noticed.emit(self.sound_note)
+        self._notice_sound()
         self._reported_error = None
         self._watch.start()
         self._state_changed()
@@ -246,11 +244,20 @@ class PlayerWidget(QWidget):
         self._state_changed()
         self.finished.emit()
 
+    def _notice_sound(self) -> None:
+        # also while playing: the Player may give up a device that cannot be a clock (one not
+        # paced in real time, or that stopped) and play on silently, saying why
+        if self._sound and self.sound_note and not self._noticed:
+            self._noticed = True
+            self.noticed.emit(self.sound_note)
+
     def _check_player(self) -> None:
         player = self._player
         if player is None or player.state != PLAYING:
+            self._notice_sound()
             self._watch.stop()
             return
+        self._notice_sound()
         if player.error is not None and player.error is not self._reported_error:
             self._reported_error = player.error
             err = player.error
