@@ -4,7 +4,10 @@ Base photo: skimage.data.astronaut(), NASA's public-domain portrait of Eileen Co
 Features: dlib's 68 landmarks mapped to the thesis's lines by core.face.detect, with its
 estimates for what dlib does not see (top of the head, hair line, brow bottoms, FDP points).
 FTF library: learned from real model photos in ../shared/data where a state is shown there
-(core.character.demo_ftf), the rest derived from MPEG-4 FAP semantics; ftf/README.md says which.
+(core.character.demo_library: the visemes from GRID s1 frames at each viseme's peak, the smile and
+head turns from IMM), the rest derived from MPEG-4 FAP semantics; README.md says which. The
+builder prints each state's source and, per viseme, the lip opening measured on the GRID frames
+against the learned FTF's (in eye separations).
 """
 from __future__ import annotations
 
@@ -52,13 +55,8 @@ def build(out: Path = ASSETS / "demo", data: Path | None = None) -> dict:
     features.save(out / "features.json")
     ftf_dir = out / "ftf"
     ftf_dir.mkdir(exist_ok=True)
-    summary = {}
-    try:
-        from core.character.demo_ftf import build_library
-    except ImportError:
-        build_library = None
-    if build_library is not None:
-        summary = build_library(ftf_dir, data or shared_data())
+    from core.character.demo_library import build_library
+    summary = build_library(ftf_dir, data or shared_data())
     character = {"format": FORMAT, "name": "demo", "image": IMAGE, "features": "features.json",
                  "ftf": "ftf", "voice": "espeak:en-us",
                  "notes": "Eileen Collins, NASA portrait (public domain, via scikit-image); "
