@@ -151,7 +151,7 @@ class FaceModel:
         if talk > 0:
             # closed at last: whatever gap the mix leaves (the m FTF's own, a smile's) is shut
             # by the closing share, so a sealed m is 0 px; lips that crossed meet instead
-            out = close_lips(out, min(1.0, talk / LIP_SEAL))
+            out = close_lips(out, _sealed(talk))
             _keep_apart(out, 0.0)
         rest = {k: v for k, v in head_left.items() if v}
         if rest or state.faps:
@@ -238,8 +238,17 @@ LIP_CLOSING = {"m": 1.0, "v": 1.0}
 # the closing share from which the lips are sealed: the viseme track fades each run over up to
 # two frames, so a short m never reaches weight 1 (0.83 of a two-frame run at 25 fps, 0.71 of a
 # one-frame b between vowels) though the lips stay shut for the whole stop; a neighbour's
-# share (at most a half) only partly closes them
+# share (a fade, at most a half) only partly closes them (_sealed)
 LIP_SEAL = 2 / 3
+
+
+def _sealed(share: float) -> float:
+    """How far the lips close (0..1) for a frame's closing share: as the share up to a third (a
+    neighbour's fade), then steeper to shut at LIP_SEAL."""
+    knee = 1 / 3
+    if share <= knee:
+        return share
+    return min(1.0, knee + (share - knee) * (1 - knee) / (LIP_SEAL - knee))
 CHIN_FOLLOWS = 0.5  # of the lower lip's middle motion: closing lips raise the jaw only partly
 
 
