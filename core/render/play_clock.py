@@ -166,7 +166,8 @@ class SoundCardClock:
         if not self.callbacks:
             waited = now - self._started
             if waited > STALL_S:
-                self._give_up(f"the sound device took no sound in {waited:.1f} s", self.origin)
+                self._give_up(f"the sound device took no sound in {waited:.1f} s", self.origin,
+                              hung=True)
             return
         wall = now - self._first_callback
         played = (heard - self.origin) / self.sr
@@ -174,13 +175,21 @@ class SoundCardClock:
             self._give_up(f"the sound device is not paced in real time (it took {played:.1f} s "
                           f"of sound in {wall:.2f} s: ALSA's null device?)",
                           self.origin + wall * self.sr)
-        elif now - self._last_callback > STALL_S or not getattr(self.stream, "active", True):
+        elif now - self._last_callback > STALL_S:
             self._give_up(f"the sound device stopped taking sound "
-                          f"({now - self._last_callback:.1f} s without a callback)", heard)
+                          f"({now - self._last_callback:.1f} s without a callback)", heard,
+                          hung=True)
+        elif not getattr(self.stream, "active", True):
+            self._give_up("the sound stream stopped (its callback failed)", heard)
 
-    def _give_up(self, why: str, at_sample: float) -> None:
+    def _give_up(self, why: str, at_sample: float, hung: bool = False) -> None:
         self.note = f"{why}; playing silently by the wall clock"
-        self.close()
+        if hung:   # closing waits for the device (JACK's abort does): never on the playback thread
+            stream, self.stream = self.stream, None
+            threading.Thread(target=self._close_stream, args=(stream,), daemon=True,
+                             name="showface-sound-close").start()
+        else:
+            self.close()
         self._fallback = WallClock(1000.0 * at_sample / self.sr)
         self._fallback.start()
 
@@ -188,6 +197,9 @@ class SoundCardClock:
         """Cut the sound at once: a pause is heard at once, and at the story's end what is still
         buffered is past the end (the Player closes when the end is heard)."""
         stream, self.stream = self.stream, None
+        self._close_stream(stream)
+
+    def _close_stream(self, stream) -> None:
         if stream is None:
             return
         try:

@@ -8,7 +8,8 @@ clock's callback), so the tests check what was played, and when, against what wa
 - drift: at each frame's presentation, the story time of the sample being heard then (from
   the device's own DAC times), less the frame's time: ≥ 0 (never shown before its sound), and
   about a frame at most;
-- the device is stopped (SIGSTOP to the server) mid-story: the video stops with it;
+- the device is stopped (SIGSTOP to the server) mid-story: the video stops with it, and past
+  STALL_S the device is given up and the video goes on by the wall clock;
 - pause, seek, stop, set_event while playing, and a device at another rate than the voice.
 Without PortAudio or jackd they skip, saying what to install; under CI they must run.
 """
@@ -194,8 +195,35 @@ def test_the_video_stops_when_the_device_stops(player, tap, jack, assets):
     assert len(during) <= 1
     assert player.clock_kind == "audio"
     assert len(shown) + player.dropped == player.program.frame_count
+    # the clock never goes back: it ran to the end of the written sound while the server was
+    # stopped, and the server's time resumes a little behind it (a few ms early for a moment)
     drift = _drift(tap, 1, [(at, t) for at, t, _ in shown])
-    assert drift.min() > -2.0
+    assert drift.min() > -FRAME_MS / 4 and np.median(drift) < FRAME_MS
+
+
+def test_a_device_that_stops_too_long_is_given_up(player, jack, assets, monkeypatch):
+    """Past STALL_S without a callback the device is given up (closed off the playback thread:
+    JACK's abort waits for the server) and the story plays on by the wall clock."""
+    import core.render.play_clock as play_clock
+    monkeypatch.setattr(play_clock, "STALL_S", 0.5)
+    server, _ = jack
+    shown = _shown(player)
+    blocks = []
+    player.on_audio(lambda i, b: blocks.append(i))
+    player.load(assets / "stories" / "demo.fml")
+    player.play()
+    _wait_for(lambda: len(shown) >= 10)
+    server.pause()
+    try:
+        stopped_at = time.monotonic()
+        _wait_for(lambda: player.sound_note is not None, timeout=10)
+        _wait_for(lambda: any(at > stopped_at + 0.6 for at, _, _ in shown), timeout=10)
+    finally:
+        server.resume()
+    assert player.wait(60)
+    assert player.clock_kind == "wall" and "stopped taking sound" in player.sound_note
+    n = player.program.frame_count
+    assert len(shown) + player.dropped == n and blocks == list(range(n))
 
 
 def test_pause_resume_seek_and_stop_on_the_device(player, tap, assets):
