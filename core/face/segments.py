@@ -192,18 +192,45 @@ def estimate_brow_bottom(top: np.ndarray, iod: float) -> np.ndarray:
     return out
 
 
-def _arc(frame_to_img, centre, ax, ay, a0, a1, n):
-    th = np.linspace(a0, a1, n)
-    pts = np.column_stack([centre[0] + ax * np.cos(th), centre[1] + ay * np.sin(th)])
-    return frame_to_img(pts)
+# The head above the jaw (face frame, IOD units): widest at the brows' height, TEMPLE_WIDTH times
+# as wide there as between the jaw's ends. IMM's jaw ends at the ear lobes (0.74 IOD below the
+# eye line, 1.02 IOD out, medians of the 20 neutral photos); the head's silhouette at the brows
+# (above the ears, short hair included) is 1.17 times that wide (median; quartiles 1.08-1.29).
+TEMPLE_WIDTH = 1.15
+TEMPLE_LEVEL = -0.3
+JAW_END_LEVEL = 0.74  # where IMM's jaw ends; a jaw ending higher widens less (dlib's: the eyes)
+LOWER_SHARE = 0.3  # of each side's points: those between the widest point and the jaw's end
+
+
+def _head_side(cx: float, end: np.ndarray, crown_v: float, n: int) -> np.ndarray:
+    """n points (face frame) from the crown down one side of the head to the jaw's end: a
+    quarter ellipse to the widest point at TEMPLE_LEVEL, then in to the jaw's end (vertical at
+    both, a smoothstep in between). A jaw that ends nearer the brows widens less (a 68-point
+    detector's reaches the eyes, about the head's width); one that ends above them is the
+    widest point itself."""
+    ue, ve = float(end[0]), float(end[1])
+    half, sign = abs(ue - cx), (1.0 if ue >= cx else -1.0)
+    if ve > TEMPLE_LEVEL:
+        below = np.clip((ve - TEMPLE_LEVEL) / (JAW_END_LEVEL - TEMPLE_LEVEL), 0.0, 1.0)
+        vw, wide = TEMPLE_LEVEL, (1 + (TEMPLE_WIDTH - 1) * below) * half
+        n_low = max(int(round((n - 1) * LOWER_SHARE)), 1)
+    else:
+        vw, wide, n_low = ve, half, 0
+    th = np.linspace(-np.pi / 2, 0.0, n - n_low)
+    upper = np.column_stack([cx + sign * wide * np.cos(th), vw + (vw - crown_v) * np.sin(th)])
+    t = np.linspace(0.0, 1.0, n_low + 1)[1:]
+    h = t * t * (3 - 2 * t)
+    lower = np.column_stack([cx + sign * (wide + (half - wide) * h), vw + t * (ve - vw)])
+    return np.vstack([upper, lower])
 
 
 def estimate_head_top(jaw: np.ndarray, features: FaceFeatures, n: int = 13) -> np.ndarray:
     """A closed Head: the jaw (image right end -> chin -> image left end) closed over the top.
 
-    In the face frame the top is half an ellipse through the jaw's ends whose crown lies as far
-    above the eye line as the chin lies below it (the eyes sit about half way down the head).
-    Returned clockwise from the crown, with the crown repeated at the end.
+    In the face frame each side rises from the jaw's end to the head's widest point at the
+    brows (TEMPLE_WIDTH), then curves over to a crown as far above the eye line as the chin lies
+    below it (the eyes sit about half way down the head). Returned clockwise from the crown,
+    with the crown repeated at the end; each side has n - 1 points of its own.
     """
     from core.face.align import face_frame
     to_frame = face_frame(features)
@@ -213,12 +240,8 @@ def estimate_head_top(jaw: np.ndarray, features: FaceFeatures, n: int = 13) -> n
     end_r, end_l = j[0], j[-1]  # image right end, image left end
     cx = (end_r[0] + end_l[0]) / 2
     crown_y = -chin_y
-    # one quarter ellipse per side, each through its jaw end and the crown; angles in image
-    # coordinates (y down): crown at -pi/2, image right at 0, image left at -pi
-    right_side = _arc(to_img, (cx, end_r[1]), end_r[0] - cx, end_r[1] - crown_y,
-                      -np.pi / 2, 0.0, n)[:-1]
-    left_side = _arc(to_img, (cx, end_l[1]), cx - end_l[0], end_l[1] - crown_y,
-                     -np.pi, -np.pi / 2, n)[1:]
+    right_side = to_img(_head_side(cx, end_r, crown_y, n))[:-1]
+    left_side = to_img(_head_side(cx, end_l, crown_y, n))[::-1][1:]
     pts = np.vstack([right_side, jaw, left_side])
     pts[-1] = pts[0]
     return pts

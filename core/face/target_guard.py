@@ -23,6 +23,8 @@ _INNER = ("Eye", "Brow", "Nose", "Lip")
 FOLLOWS = {"HighLipBottom": "HighLipTop", "LowLipTop": "LowLipBottom",
            "RightBrowBottom": "RightBrowTop", "LeftBrowBottom": "LeftBrowTop"}
 FOLLOW_REACH = 0.3  # IOD units
+# How far (× their base distance) a lower-ranked point may part from or slide past an inner one
+STRETCH = 1.5
 
 
 def feature_rank(name: str) -> int:
@@ -38,14 +40,17 @@ def feature_rank(name: str) -> int:
 class TargetGuard:
     """Keeps nearby feature points of different rank (and a FOLLOWS line and its leader) from
     crossing: the lower-ranked point of each pair within `radius` (IOD units) moves so that
-    the pair's relative displacement is at most `lipschitz` × their base distance + `slack`
-    (projections, smoothed along its line). A displacement field with a Lipschitz constant
-    below 1 is one-to-one, so the warp can meet the result. A target that already satisfies
-    this is left exactly as it is: features land where sent."""
+    the pair does not close in by more than `lipschitz` × their base distance + `slack` (the
+    relative displacement towards each other), nor part or slide past each other by more than
+    `stretch` × that distance + slack (projections, smoothed along its line). Only closing in
+    folds a warp over; parting stretches the skin between them (a turned head's near cheek
+    moving out from the eye and nose: the side that comes into view), so it is bounded more
+    loosely — except from a brow (and for a FOLLOWS line), which keeps `lipschitz` both ways.
+    A target that already satisfies this is left exactly as it is: features land where sent."""
 
     def __init__(self, features: FaceFeatures, layout: dict[str, slice], radius: float = 0.8,
                  lipschitz: float = 0.75, slack: float = 0.5, rounds: int = 10,
-                 spread: int = 6):
+                 spread: int = 6, stretch: float = STRETCH):
         pts = features.all_points()
         rank = np.zeros(len(pts), int)
         for name, sl in layout.items():
@@ -54,12 +59,23 @@ class TargetGuard:
         dist = np.linalg.norm(pts[None, :, :] - pts[:, None, :], axis=-1)
         pair = (rank[:, None] < rank[None, :]) & (dist < r)
         near = dist < FOLLOW_REACH * face_frame(features).iod
+        follow = np.zeros_like(pair)
         for follower, leader in FOLLOWS.items():
             if follower in layout and leader in layout:
-                pair[layout[leader], layout[follower]] |= near[layout[leader], layout[follower]]
+                follow[layout[leader], layout[follower]] = near[layout[leader], layout[follower]]
+        pair |= follow
         self.i, self.j = np.nonzero(pair)
         # slack (pixels): coincident points (the Chin on the Head line) may differ sub-pixel
-        self.bound = lipschitz * dist[self.i, self.j] + slack
+        self.bound = lipschitz * dist[self.i, self.j] + slack  # closing in
+        # parting and sliding. A brow keeps its neighbours at `lipschitz`: a brow is about one
+        # grid cell thick, and the coarse grid cannot stretch the skin beside its end without
+        # drawing the brow out with it; a follower keeps to its leader (a lip's thickness)
+        brow = np.zeros(len(pts), bool)
+        for name, sl in layout.items():
+            brow[sl] = "Brow" in name
+        tight = brow[self.i] | follow[self.i, self.j]
+        self.loose = np.where(tight, lipschitz, stretch) * dist[self.i, self.j] + slack
+        self.e = (pts[self.j] - pts[self.i]) / np.maximum(dist[self.i, self.j], 1e-9)[:, None]
         self.rounds = rounds
         self.n = len(pts)
         # S smooths a correction along each line ([1 2 1]/4, closed lines wrap), a point's alone
@@ -79,6 +95,19 @@ class TargetGuard:
         # spread over a few points so the outline gives way as a whole, not with a notch
         self._smooth = np.linalg.matrix_power(S, spread)
 
+    def _limited(self, rel: np.ndarray) -> np.ndarray:
+        """The pairs' relative displacements (j − i) within the bounds: along the base
+        direction from i to j at least −bound (closing in) and at most loose (parting), across
+        it at most loose."""
+        along = (rel * self.e).sum(1)
+        across = rel - along[:, None] * self.e
+        norm = np.linalg.norm(across, axis=1)
+        tight = self.loose <= self.bound  # both ways alike: the pair's ball, as before
+        scale = np.minimum(1.0, self.bound / np.maximum(np.linalg.norm(rel, axis=1), 1e-12))
+        along = np.clip(along, -self.bound, self.loose)
+        across = across * np.minimum(1.0, self.loose / np.maximum(norm, 1e-12))[:, None]
+        return np.where(tight[:, None], rel * scale[:, None], along[:, None] * self.e + across)
+
     def __call__(self, d: np.ndarray) -> np.ndarray:
         """Displacements d (N, 2) of the base points, made consistent."""
         if len(self.i) == 0:
@@ -86,14 +115,13 @@ class TargetGuard:
         d = np.array(d, dtype=np.float64)
         for k in range(self.rounds + 2):
             rel = d[self.j] - d[self.i]
-            norm = np.linalg.norm(rel, axis=1)
-            bad = norm > self.bound + 1e-6
+            ok = self._limited(rel)
+            bad = np.abs(rel - ok).max(1) > 1e-6
             if not bad.any():
                 break
-            # the point j's displacement pulled onto the ball of radius bound around d_i
-            want = d[self.i[bad]] + rel[bad] * (self.bound[bad] / norm[bad])[:, None]
+            # the point j's displacement pulled into the bounds around d_i
             j = self.j[bad]
-            delta = want - d[j]
+            delta = ok[bad] - rel[bad]
             count = np.maximum(np.bincount(j, minlength=self.n), 1)
             step = np.stack([np.bincount(j, delta[:, 0], self.n),
                              np.bincount(j, delta[:, 1], self.n)], 1) / count[:, None]

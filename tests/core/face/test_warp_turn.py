@@ -88,8 +88,11 @@ def test_guard_leaves_consistent_targets_and_orders_crossing_ones(imm, turns):
                             if any(k in n for k in ("Eye", "Brow", "Nose", "Lip"))
                             and n not in FOLLOWS])
     assert np.array_equal(fixed[inner], d[inner])
-    rel = np.linalg.norm(fixed[guard.j] - fixed[guard.i], axis=1)
-    assert (rel <= guard.bound * 1.05 + 0.05).all()
+    rel = fixed[guard.j] - fixed[guard.i]
+    along = (rel * guard.e).sum(1)  # + parting, - closing in
+    across = np.linalg.norm(rel - along[:, None] * guard.e, axis=1)
+    assert (-along <= guard.bound * 1.05 + 0.05).all()
+    assert (along <= guard.loose * 1.05 + 0.05).all() and (across <= guard.loose * 1.05 + 0.05).all()
 
 
 def test_a_turn_does_not_drag_the_body_along(assets):
