@@ -45,7 +45,9 @@ def parse(text: str | bytes, source: str | Path | None = None) -> m.Document:
         try:
             text = data.decode("utf-8")
         except UnicodeDecodeError:
-            text, exact = data.decode("utf-8", errors="replace"), False
+            text = _declared_decode(data)
+            if text is None:
+                text, exact = data.decode("utf-8", errors="replace"), False
     else:
         data = _DECL_ENCODING.sub(r"\1", text, count=1).encode("utf-8")
     if len(data) > MAX_BYTES:
@@ -76,6 +78,15 @@ def parse(text: str | bytes, source: str | Path | None = None) -> m.Document:
     if builder.problems:
         raise ValidationError(builder.problems, file=file)
     return doc
+
+
+def _declared_decode(data: bytes) -> str | None:
+    """The text in the encoding its declaration names (latin-1…), or None."""
+    found = re.match(rb"""\s*<\?xml[^>]*?encoding\s*=\s*["']([A-Za-z0-9._\-]+)["']""", data)
+    try:
+        return data.decode(found.group(1).decode("ascii")) if found else None
+    except (LookupError, UnicodeDecodeError):
+        return None
 
 
 def load(path: str | Path) -> m.Document:

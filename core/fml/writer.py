@@ -249,7 +249,8 @@ class _Writer:
             return etree.tostring(root, encoding="unicode") + "\n"
         out: list[str] = []
         if base is not None:
-            out.append(_DECLARATION.sub("", base.text[:base.start[0]]))
+            # the declaration is save()'s to write; a byte order mark would stray into the text
+            out.append(_DECLARATION.sub("", base.text[:base.start[0]].lstrip("\ufeff")))
             out.append(base.text[base.start[0]:base.open_end[0]] if base.tail_start[0] is not None
                        else "<fml>")
         else:

@@ -159,3 +159,29 @@ def test_save_keeps_comments(tmp_path):
     doc = fml.load(source)
     fml.save(doc, tmp_path / "demo.fml")
     assert (tmp_path / "demo.fml").read_text() == source.read_text()
+
+
+def test_bytes_with_a_byte_order_mark_and_a_declaration(tmp_path):
+    data = ('\ufeff<?xml version="1.0" encoding="UTF-8"?>\n<!-- note é -->\n<fml><model/><story><act>'
+            '<nop duration="5"/></act></story></fml>\n').encode("utf-8")
+    doc = fml.parse(data)
+    assert fml.dumps(doc) == '<!-- note é -->\n<fml><model/><story><act><nop duration="5"/></act></story></fml>\n'
+    fml.save(doc, tmp_path / "s.fml")
+    assert fml.load(tmp_path / "s.fml") == doc
+
+
+def test_a_latin1_file_keeps_its_comments_and_saves_as_utf8(tmp_path):
+    data = ('<?xml version="1.0" encoding="ISO-8859-1"?>\n<fml><model/><story><act><talk>café</talk>'
+            '<!-- x --></act></story></fml>').encode("latin-1")
+    doc = fml.parse(data)
+    assert doc.story.children[0].children[0].text == "café"
+    assert fml.dumps(doc) == '<fml><model/><story><act><talk>café</talk><!-- x --></act></story></fml>\n'
+    fml.save(doc, tmp_path / "s.fml")
+    assert fml.load(tmp_path / "s.fml") == doc
+
+
+def test_a_text_not_read_exactly_is_written_plainly():
+    data = '<fml><model/><story><act><talk>ok</talk><!-- x --></act></story></fml>'.encode("utf-16")
+    doc = fml.parse(data)                               # lxml reads UTF-16; the copy would not
+    assert fml.parse(fml.dumps(doc)) == doc
+    assert "<!--" not in fml.dumps(doc)
