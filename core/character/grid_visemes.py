@@ -1,8 +1,9 @@
 """Viseme samples of GRID speaker s1 at each phoneme's articulatory peak, for the demo's FTFs.
 
 The first demo library took the frame at an estimated phoneme time (eSpeak's durations spread
-over the word) and opened viseme A by only ~0.06 eye separations, half what the speaker does.
-Here:
+over the word) against the middle of the leading silence (lips apart in some clips), and its
+visemes opened 15-60% less than the speaker does at their peaks (E 0.065 eye separations
+against 0.126, a 0.092 against 0.136). Here:
 * every frame of a clip is tracked (dlib's 68 points on the frame upsampled twice, so the lips
   land on half pixels: at GRID's 47 px eye separation one pixel is 0.02 of it);
 * phonemes are timed on the clip's own sound (core.speech.diphone.align: eSpeak's rendering
