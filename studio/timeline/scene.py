@@ -20,10 +20,10 @@ from core.errors import ShowFaceError
 from studio.timeline.geometry import HEADER_W, RULER_H, VISEME_H, GROUP_ROW, Geometry
 from studio.timeline.items import BlockItem, GroupItem, _passive
 from studio.timeline.ruler import draw_ruler
+from studio.timeline.rows import draw_rows
 from studio.timeline.waveform import viseme_spans, waveform_path
 
 SNAP_PX = 8.0
-LANE_STATE_COLOR = {"taken": "#2e7d32", "waiting": "#c77700", "not taken": "#777777"}
 
 
 class TimelineScene(QGraphicsScene):
@@ -76,7 +76,7 @@ class TimelineScene(QGraphicsScene):
         self.block_items, self.group_items, self.title_items = {}, [], []
         width = g.x(max(lay.duration_ms, 1000.0) + 2000.0)
         self.setSceneRect(QRectF(0, 0, width, g.height))
-        self._draw_headers(width)
+        self.title_items = draw_rows(self, width)
         for group in lay.groups:
             self._add_group(group)
         track = self._speech_track()
@@ -107,45 +107,6 @@ class TimelineScene(QGraphicsScene):
             return self.session.speech_track()
         except Exception:  # noqa: BLE001 - no sound track yet: blocks without a waveform
             return None
-
-    def _draw_headers(self, width: float) -> None:
-        g, lay = self.geometry, self.layout
-        for k, section in enumerate(lay.sections):
-            x0, x1 = g.x(section.start_ms), g.x(section.end_ms)
-            shade = _passive(QGraphicsRectItem(x0, RULER_H, max(1.0, x1 - x0), g.height - RULER_H))
-            shade.setBrush(QBrush(QColor(0, 0, 0, 14 if k % 2 else 0)))
-            shade.setPen(QPen(QColor("#b0b0b0"), 1, Qt.PenStyle.DashLine))
-            shade.setZValue(-2)
-            self.addItem(shade)
-        for row in g.rows:
-            band = _passive(QGraphicsRectItem(0, row.top, width, row.height))
-            band.setBrush(QBrush(QColor("#f4f6f8" if row.lane == MAIN else "#fbf4ea")))
-            band.setPen(QPen(QColor("#d0d4d8"), 1))
-            band.setZValue(-3)
-            self.addItem(band)
-            title = row.title
-            color = "#333333"
-            if row.lane != MAIN:
-                lane = lay.lane(row.lane)
-                title = f"{row.title}  ({lane.state})"
-                color = LANE_STATE_COLOR.get(lane.state, color)
-            header = _passive(QGraphicsRectItem(0, row.top, HEADER_W - 2, row.height))
-            header.setBrush(QBrush(QColor("#e9edf1" if row.lane == MAIN else "#f6ead8")))
-            header.setPen(QPen(QColor("#d0d4d8"), 1))
-            header.setZValue(6)
-            text = _passive(QGraphicsSimpleTextItem(title, header))
-            text.setFont(QFont("Sans", 9, QFont.Weight.Bold if row.lane != MAIN else QFont.Weight.Normal))
-            text.setBrush(QBrush(QColor(color)))
-            text.setPos(6, row.top + 4)
-            self.addItem(header)
-            self.title_items.append(header)
-        if lay.pending:
-            x = g.x(lay.pending["at_ms"])
-            mark = _passive(QGraphicsSimpleTextItem(f"⏸ waits for {lay.pending['event']}"))
-            mark.setBrush(QBrush(QColor("#c77700")))
-            mark.setFont(QFont("Sans", 8, QFont.Weight.Bold))
-            mark.setPos(x + 3, RULER_H - 14)
-            self.addItem(mark)
 
     def _add_group(self, group: Group) -> None:
         g = self.geometry
