@@ -266,6 +266,19 @@ class _Writer:
         return "".join(out)
 
 
+def adopt_source(doc: m.Document, other: m.Document) -> None:
+    """Write `doc` from now on the way `other` (parsed from a new text, equal to it as a model)
+    is written: its comments and layout, while doc keeps its nodes (and what refers to them)."""
+    if other.model != doc.model or other.story != doc.story:
+        raise ValueError("adopt_source needs two documents equal as models")
+    for mine, theirs in zip(doc.walk(), other.walk()):
+        where = getattr(theirs, "_where", None)
+        if where is not None:
+            mine._where = where
+        elif hasattr(mine, "_where"):
+            del mine._where
+
+
 def dumps(doc: m.Document) -> str:
     """FML text: a parsed document as its author wrote it where nothing changed (comments and
     layout kept), new parts indented two spaces per level, talk texts on their tag's line."""

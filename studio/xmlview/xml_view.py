@@ -4,7 +4,8 @@ Typing is parsed after a short pause (or at once with Apply): a text that parses
 document's content with one undoable command (the timeline follows); one that does not is
 marked at each problem's line, listed below, and the last good timeline stays. A change made
 elsewhere (timeline, properties, undo) rewrites the text unless the user is in the middle of an
-unparsed edit here.
+unparsed edit here; the rewrite keeps the user's comments and layout (core.fml.writer), also
+those of a text that changed nothing but them.
 """
 from __future__ import annotations
 
@@ -17,6 +18,7 @@ from core.authoring.commands import ReplaceContent
 from core.errors import Problem, ShowFaceError, ValidationError
 from core.fml import dumps, parse
 from core.fml.source_map import SourceMap
+from core.fml.writer import adopt_source
 from studio.xmlview.line_numbers import NumberedEditor
 
 PAUSE_MS = 600
@@ -128,6 +130,7 @@ class XmlView(QWidget):
             return False
         doc = self.session.doc
         if new.model == doc.model and new.story == doc.story:
+            adopt_source(doc, new)     # comments or layout changed: later rewrites keep them
             self._mark([])
             return True
         self._applying = True

@@ -70,3 +70,21 @@ def test_timeline_edits_keep_the_users_comments(qtbot, panels, window):
     window.undo_stack.undo()
     window.undo_stack.undo()
     assert xml.editor.toPlainText() == TEXT
+
+
+def test_a_comment_typed_in_the_xml_survives_the_next_timeline_edit(qtbot, panels, window):
+    xml, tl, session = panels.xml, panels.timeline, panels.session
+    xml.editor.setPlainText(TEXT)
+    assert xml.apply()
+    steps = window.undo_stack.index()
+    noted = TEXT.replace("<!-- more to come -->", "<!-- more to come -->\n      <!-- typed later -->")
+    xml.editor.setPlainText(noted)
+    assert xml.apply()
+    assert window.undo_stack.index() == steps          # nothing to undo: the model is the same
+    tl.scene.flush()
+    talk = next(b for b in session.layout().blocks if b.kind == "talk")
+    session.select(talk)
+    assert panels.properties.set_value("text", "Good evening to you.")
+    text = xml.editor.toPlainText()
+    assert "<!-- typed later -->" in text and "Good evening to you." in text
+    assert text == noted.replace("Good morning", "Good evening")

@@ -185,3 +185,14 @@ def test_a_text_not_read_exactly_is_written_plainly():
     doc = fml.parse(data)                               # lxml reads UTF-16; the copy would not
     assert fml.parse(fml.dumps(doc)) == doc
     assert "<!--" not in fml.dumps(doc)
+
+
+def test_adopt_source_takes_the_new_texts_comments_and_keeps_the_nodes():
+    from core.fml.writer import adopt_source
+    doc = fml.parse("<fml><model/><story><act><nop duration='5'/></act></story></fml>")
+    nop = doc.story.children[0].children[0]
+    text = "<fml>\n  <model/>\n  <story>\n    <act>\n      <!-- wait -->\n      <nop duration='5'/>\n    </act>\n  </story>\n</fml>\n"
+    adopt_source(doc, fml.parse(text))
+    assert doc.story.children[0].children[0] is nop and fml.dumps(doc) == text
+    SetAttribute(doc, nop, "duration", "7").do()
+    assert '<!-- wait -->\n      <nop duration="7"/>' in fml.dumps(doc)
