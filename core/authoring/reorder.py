@@ -60,9 +60,14 @@ def _new_place(doc: m.Document, lay: Layout, node: m.Node, start_ms: float, new_
     if not isinstance(parent, ORDERED):
         return None
     old = _index_of(parent.children, node)
+    # siblings are placed by their first round: so is the dragged one (a later round of a
+    # repeat is dragged by as much)
+    delta, length = new_start_ms - start_ms, new_end_ms - new_start_ms
+    first = span_of(lay, node)
+    new_start_ms = (first[0] if first else start_ms) + delta
     # the leading edge decides, as in a list: dragged earlier its start, later its end must pass
     # a sibling's middle (a long block can pass a short one either way)
-    lead = new_start_ms if new_start_ms < start_ms else new_end_ms
+    lead = new_start_ms if delta < 0 else new_start_ms + length
     new = insertion_index(lay, parent.children, node, lead)
     if new == old:
         return None

@@ -136,3 +136,16 @@ def test_insertion_index_counts_middles(doc):
     assert insertion_index(lay, seq.children, None, 0.0) == 0
     assert insertion_index(lay, seq.children, None, 1500.0) == 2     # past the nop and smile middles
     assert insertion_index(lay, seq.children, None, 99999.0) == 3
+
+
+def test_a_later_round_of_a_repeat_reorders_like_the_first():
+    doc = parse("<fml><story><act><seq repeat='2'><nop duration='400'/>"
+                "<expr type='smile' val='20' duration='400'/></seq></act></story></fml>")
+    lay = layout(doc)
+    second = next(b for b in lay.blocks if b.kind == "expr" and b.iteration == 1)   # 1200-1600
+    assert second.start_ms == pytest.approx(1200)
+    assert drop_block(doc, lay, second, 1240).label == "move <expr>"       # a small shift: begin
+    command = drop_block(doc, lay, second, 800)                            # past round 2's nop
+    assert "before 'pause'" in command.label
+    command.do()
+    assert [c.TAG for c in doc.story.children[0].children[0].children] == ["expr", "nop"]
