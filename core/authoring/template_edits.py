@@ -5,7 +5,8 @@ from a block of the story, and turn a value into a parameter. Each is one undoab
 A template is used by behaviours (`<behaviour name="greet" who="you"/>`), whose other
 attributes fill the template's `{who}` placeholders: renaming a template renames every
 behaviour recalling it, a new parameter is given to every behaviour with the value the template
-had, and a template still recalled cannot be deleted.
+had, a parameter no part uses any more is taken from them (the checks refuse both a missing and
+an unused one), and a template still recalled cannot be deleted.
 """
 from __future__ import annotations
 
@@ -17,7 +18,7 @@ from core.commands import Command
 from core.errors import ShowFaceError
 from core.fml import model as m
 from core.fml.edits import AddNode, MoveNode, RemoveNode, SetAttribute, SetTalkText, _index_of
-from core.fml.templates import PLACEHOLDER, clone, placeholders
+from core.fml.templates import PLACEHOLDER, clone, placeholders, substitute
 
 NAME = re.compile(r"[A-Za-z_][\w\-.]*")
 CONTAINER_KINDS = {"seq": m.Seq, "par": m.Par}
@@ -102,12 +103,57 @@ def add_part(doc: m.Document, holder: m.Node, kind: str, index: int | None = Non
     return command
 
 
+class SyncParameters(Command):
+    """Give every behaviour of template `name` exactly the parameters the template uses now:
+    those no placeholder asks for any more go, new ones get `defaults` (else "50"). Worked
+    out when done, after the edit before it in a Batch; undo puts each back."""
+
+    def __init__(self, doc: m.Document, name: str, defaults: dict[str, str] | None = None):
+        self.doc, self.name, self.defaults = doc, name, dict(defaults or {})
+        self.label = "keep the behaviours' parameters in step"
+        self.changes: list[tuple[m.Behaviour, str, str | None, str | None]] = []
+
+    def do(self) -> None:
+        template = self.doc.model.templates.get(self.name)
+        wanted = placeholders(template) if template is not None else set()
+        self.changes = []
+        for use in uses(self.doc, self.name):
+            # a default that held the old placeholders is filled with this behaviour's values
+            added = {p: substitute(self.defaults.get(p, "50"), use.params)
+                     for p in sorted(wanted - set(use.params))}
+            for p in [p for p in use.params if p not in wanted]:
+                self.changes.append((use, p, use.params.pop(p), None))
+            for p, value in added.items():
+                use.params[p] = value
+                self.changes.append((use, p, None, value))
+
+    def undo(self) -> None:
+        for use, p, old, _new in reversed(self.changes):
+            if old is None:
+                use.params.pop(p, None)
+            else:
+                use.params[p] = old
+
+
+def in_step(doc: m.Document, node: m.Node, command: Command, attr: str | None = None,
+            old: str | None = None, new: str | None = None) -> Command:
+    """`command` (an edit of a part of a template) with the behaviours' parameters kept in
+    step. A value that becomes just `{p}` gives each behaviour p = the old value."""
+    template = template_of(doc, node)
+    if template is None or isinstance(node, m.Template):
+        return command
+    defaults = {}
+    for p in PLACEHOLDER.findall(new or ""):
+        defaults[p] = old if new == "{" + p + "}" and old else (p if attr == "text" else "50")
+    return Batch(command.label, [command, SyncParameters(doc, template.name, defaults)])
+
+
 def remove_part(doc: m.Document, node: m.Node) -> Command:
     if isinstance(node, m.Template):
         return delete_template(doc, node)
     if template_of(doc, node) is None:
         raise ShowFaceError("that is not part of a template")
-    return RemoveNode(doc, node)
+    return in_step(doc, node, RemoveNode(doc, node))
 
 
 def shift_part(doc: m.Document, node: m.Node, step: int) -> Command | None:

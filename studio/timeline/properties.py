@@ -11,6 +11,7 @@ from PySide6.QtWidgets import (QComboBox, QFormLayout, QFrame, QLabel, QLineEdit
                                QSizePolicy, QVBoxLayout, QWidget)
 
 from core.authoring.layout import Block, Group, Section
+from core.authoring.template_edits import in_step, rename_template
 from core.errors import ShowFaceError
 from core.fml import model as m
 from core.fml import values as v
@@ -188,7 +189,6 @@ class PropertiesPanel(QWidget):
             return False
         try:
             if isinstance(node, m.Template) and name == "name":
-                from core.authoring.template_edits import rename_template
                 command = rename_template(self.session.doc, node, text)
                 if command is None:
                     return False
@@ -196,6 +196,8 @@ class PropertiesPanel(QWidget):
                 command = SetTalkText(self.session.doc, node, text)
             else:
                 command = SetAttribute(self.session.doc, node, name, text or None)
+            # in a template: its behaviours get the parameters it now uses, and no others
+            command = in_step(self.session.doc, node, command, name, current, text)
             self.session.check(command)
         except ShowFaceError as exc:
             self.fields[name].setStyleSheet(BAD)

@@ -1,7 +1,7 @@
 """The Templates dock: the model's templates as a tree, edited without XML.
 
-New / From selection / Rename / Delete work on templates; Add ▾, Remove, ▲ ▼ and Parameter… on
-their parts; a selected part is edited in the Properties panel like a block (its values may
+New / From selection / Rename (or F2 in the tree) / Delete (or the Delete key) work on templates; Add ▾, Delete, ▲ ▼ (Alt+Up/Down) and Parameter…
+on their parts; a selected part is edited in the Properties panel like a block (its values may
 hold `{param}` placeholders). Place (or dragging a template onto the timeline) puts a behaviour
 recalling it into the story. Every action is one undoable core command
 (core.authoring.template_edits); the tree is rebuilt after each change, the XML view follows.
@@ -11,6 +11,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from PySide6.QtCore import QMimeData, Qt, QTimer
+from PySide6.QtGui import QAction, QKeySequence
 from PySide6.QtWidgets import (QInputDialog, QLabel, QMenu, QToolButton, QTreeWidget,
                                QTreeWidgetItem, QVBoxLayout, QWidget)
 
@@ -89,6 +90,13 @@ class TemplatesPanel(QWidget):
             self.add_menu.addAction(TITLES.get(kind, kind), lambda k=kind: self.add(k))
         self.add_button.setMenu(self.add_menu)
         bar.addWidget(self.add_button)
+        for key, slot in (("Delete", self.delete), ("Alt+Up", lambda: self.shift(-1)),
+                          ("Alt+Down", lambda: self.shift(1))):
+            action = QAction(key, self)
+            action.setShortcut(QKeySequence(key))
+            action.setShortcutContext(Qt.ShortcutContext.WidgetWithChildrenShortcut)
+            action.triggered.connect(lambda _checked=False, act=slot: act())
+            self.addAction(action)
         layout = QVBoxLayout(self)
         layout.setContentsMargins(0, 0, 0, 0)
         layout.addWidget(bar_host)

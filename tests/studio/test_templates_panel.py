@@ -133,3 +133,29 @@ def test_rename_in_the_tree_and_parameter(qtbot, panels):
     use = next(b for b in session.doc.walk() if isinstance(b, m.Behaviour))
     assert use.params["length"] == "1200"
     _in_step(panels)
+
+
+def test_keys_in_the_tree(qtbot, panels):
+    tp, session = panels.templates, panels.session
+    par = session.doc.model.templates["greet"].children[0]
+    talk, expr = par.children
+    tp.tree.setFocus()
+    tp.tree.setCurrentItem(tp.item_of(expr))
+    qtbot.keyClick(tp.tree, Qt.Key.Key_Up, Qt.KeyboardModifier.AltModifier)
+    assert par.children == [expr, talk]
+    tp.tree.setCurrentItem(tp.item_of(talk))
+    qtbot.keyClick(tp.tree, Qt.Key.Key_Delete)
+    assert par.children == [expr]
+    _in_step(panels)
+
+
+def test_editing_a_part_keeps_the_behaviours_valid(qtbot, panels, window):
+    tp, props, session = panels.templates, panels.properties, panels.session
+    talk = session.doc.model.templates["greet"].children[0].children[0]
+    tp.tree.setCurrentItem(tp.item_of(talk))
+    assert props.set_value("text", "Hi there, {guest}!")
+    use = next(n for n in session.doc.walk() if isinstance(n, m.Behaviour))
+    assert use.params == {"smile": "70", "guest": "guest"}     # who went, guest came
+    _in_step(panels)                                            # the XML passes every check
+    window.undo_stack.undo()
+    assert use.params == {"who": "everyone", "smile": "70"} and talk.text == "Hello, {who}!"

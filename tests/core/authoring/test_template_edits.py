@@ -116,3 +116,22 @@ def test_shift_and_remove_parts(demo):
     assert par.children == [expr]
     with pytest.raises(ShowFaceError):
         te.remove_part(demo, demo.story.children[1].children[0])
+
+
+def test_behaviours_keep_in_step_with_the_placeholders(demo):
+    par = demo.model.templates["greet"].children[0]
+    use = te.uses(demo, "greet")[0]
+    command = te.remove_part(demo, par.children[0])          # the talk with {who}
+    command.do()
+    assert use.params == {"smile": "70"}                     # who is no longer asked for
+    _roundtrip(demo)                                          # (the checks refuse an unused one)
+    command.undo()
+    assert use.params == {"who": "everyone", "smile": "70"}
+    from core.fml.edits import SetTalkText
+    talk = par.children[0]
+    edit = te.in_step(demo, talk, SetTalkText(demo, talk, "{line}"), "text", talk.text, "{line}")
+    edit.do()
+    assert use.params == {"smile": "70", "line": "Hello, everyone!"}   # what it said before
+    _roundtrip(demo)
+    edit.undo()
+    assert use.params == {"who": "everyone", "smile": "70"}
