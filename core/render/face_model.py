@@ -60,7 +60,6 @@ class FaceModel:
         self._base_points = features.all_points()
         step = max(4, int(round(0.12 * self.frame.es)))  # a few cells across an eye
         self._warper = FixWarper(crop, local, grid_step=step, mouth_image=self.in_mouth)
-        self._crop = crop
         self._even_roi = (x0 // 2 * 2, y0 // 2 * 2, min(w, -(-x1 // 2) * 2), min(h, -(-y1 // 2) * 2))
         self._base_yuv = to_i420(image)
         self._second = self._second_photo(character, w, h, step)
@@ -249,6 +248,8 @@ def _sealed(share: float) -> float:
     if share <= knee:
         return share
     return min(1.0, knee + (share - knee) * (1 - knee) / (LIP_SEAL - knee))
+
+
 CHIN_FOLLOWS = 0.5  # of the lower lip's middle motion: closing lips raise the jaw only partly
 
 
