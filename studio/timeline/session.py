@@ -18,6 +18,7 @@ from core.commands import Command, CommandStack
 from core.errors import ShowFaceError
 from core.fml import model as m
 from core.fml import parse, resolve, save
+from core.fml.checks import check
 
 EMPTY_STORY = "<fml><model><param name=\"fps\" val=\"25\"/></model><story/></fml>"
 _SHARED: dict[str, tuple] = {}     # character name -> (Character, UtteranceCache)
@@ -154,13 +155,18 @@ class StorySession(QObject):
 
     # ---- edits ------------------------------------------------------------------------------------
     def check(self, command: Command) -> None:
-        """Raise ShowFaceError when doing `command` would leave a story that cannot be resolved;
+        """Raise ShowFaceError when doing `command` would leave a story that fails the parser's
+        checks (so its XML would not read back) or cannot be resolved;
         the document is as before afterwards and no listener hears the trial."""
         listeners, self.doc._listeners = self.doc._listeners, []
         revision = self.doc.revision
         try:
             command.do()
             try:
+                # the checks the parser makes too: what the studio writes always reads back
+                problems = check(self.doc)
+                if problems:
+                    raise ShowFaceError(problems[0].message)   # (its line is the old text's)
                 resolve(self.doc, events=self.events, timing=self.timing)
             finally:
                 command.undo()

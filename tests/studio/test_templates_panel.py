@@ -159,3 +159,15 @@ def test_editing_a_part_keeps_the_behaviours_valid(qtbot, panels, window):
     _in_step(panels)                                            # the XML passes every check
     window.undo_stack.undo()
     assert use.params == {"who": "everyone", "smile": "70"} and talk.text == "Hello, {who}!"
+
+
+def test_an_edit_whose_xml_would_not_read_back_is_refused(qtbot, panels):
+    tp, props, session = panels.templates, panels.properties, panels.session
+    assert tp.new_template("quiet")
+    use = next(n for n in session.doc.walk() if isinstance(n, m.Behaviour))
+    session.select(next(g for g in session.layout().groups if g.node is use))
+    before = dumps(session.doc)
+    # "quiet" has no {who}: the resolver would play it, the parser's checks would refuse it
+    assert not props.set_value("name", "quiet")
+    assert "no parameter" in props.error.text()
+    assert dumps(session.doc) == before and use.name == "greet"
