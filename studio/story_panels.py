@@ -15,6 +15,8 @@ from PySide6.QtCore import Qt, QTimer
 from PySide6.QtGui import QKeySequence
 from PySide6.QtWidgets import QFileDialog
 
+from core.authoring.layout import Block
+from core.authoring.template_edits import part_at
 from core.errors import ShowFaceError
 from core.fml import parse
 from core.paths import ASSETS
@@ -80,7 +82,14 @@ class StoryPanels:
                                Qt.Orientation.Vertical)
 
     def edit_properties(self, block) -> None:
-        self.session.select(block)
+        found = part_at(self.session.doc, block.path) if isinstance(block, Block) and \
+            not block.editable else None
+        if found is not None:        # a block a behaviour plays: edit it in its template
+            item = self.templates.item_of(found[1])
+            if item is not None:
+                self.templates.tree.setCurrentItem(item)     # selects the TemplatePart
+        else:
+            self.session.select(block)
         self.properties_dock.show()
         self.properties_dock.raise_()
         QTimer.singleShot(0, self.properties.focus_first)   # after the view has taken the click

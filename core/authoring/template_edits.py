@@ -212,3 +212,31 @@ def make_parameter(doc: m.Document, node: m.Node, attr: str, param: str) -> Comm
                                else SetAttribute(doc, node, attr, holder)]
     commands += [SetAttribute(doc, b, param, value) for b in uses(doc, template.name)]
     return Batch(f"make {attr} a parameter {param!r} of template {template.name!r}", commands)
+
+
+def part_at(doc: m.Document, path: str) -> tuple[m.Template, m.Node] | None:
+    """The template and the part of it that a timeline block from a behaviour plays: `path` is
+    the block's (…/behaviour/par/talk, the steps after a behaviour counted in its template)."""
+    steps = path.split("/")
+    k = next((i for i, step in enumerate(steps) if step.split("[")[0] == "behaviour"), None)
+    if k is None:
+        return None
+    from core.fml.edits import find
+    try:
+        node = find(doc, "/".join(steps[:k + 1]))
+    except ShowFaceError:
+        return None
+    template = None
+    for step in steps[k + 1:]:
+        if isinstance(node, m.Behaviour):
+            template = doc.model.templates.get(node.name)
+            if template is None:
+                return None
+            node = template
+        mt = re.fullmatch(r"([a-z_]+)(?:\[(\d+)\])?", step)
+        same = [c for c in getattr(node, "children", []) if mt and c.TAG == mt.group(1)]
+        n = int(mt.group(2) or 1) - 1 if mt else -1
+        if not 0 <= n < len(same):
+            return None
+        node = same[n]
+    return (template, node) if template is not None else None

@@ -61,7 +61,7 @@ class BlockItem(LabelledRect):
         if block.iteration:
             tip += f"\nround {block.iteration + 1} of a repeat"
         if not block.editable:
-            tip += "\nfrom a template: select the behaviour to edit it"
+            tip += "\nfrom a template: double-click to edit it there (its values are the behaviour's)"
         self.setToolTip(tip)
 
     def edge_at(self, x: float) -> str:

@@ -171,3 +171,21 @@ def test_an_edit_whose_xml_would_not_read_back_is_refused(qtbot, panels):
     assert not props.set_value("name", "quiet")
     assert "no parameter" in props.error.text()
     assert dumps(session.doc) == before and use.name == "greet"
+
+
+def test_double_click_a_block_from_a_behaviour_edits_its_template(qtbot, panels, window):
+    from tests.studio.gui_driving import send_mouse
+    from PySide6.QtCore import QEvent
+    tl, session, props = panels.timeline, panels.session, panels.properties
+    hello = next(b for b in session.layout().blocks if b.label == "Hello, everyone!")
+    p = tl.block_point(hello.id)
+    send_mouse(tl.view, QEvent.Type.MouseButtonPress, p.x(), p.y())
+    send_mouse(tl.view, QEvent.Type.MouseButtonRelease, p.x(), p.y())
+    send_mouse(tl.view, QEvent.Type.MouseButtonDblClick, p.x(), p.y())
+    talk = session.doc.model.templates["greet"].children[0].children[0]
+    assert isinstance(session.selection, TemplatePart) and session.selection.node is talk
+    assert props.node is talk and "in template" in props.title.text()
+    assert props.set_value("text", "Good day, {who}!")
+    tl.scene.flush()
+    assert any(b.label == "Good day, everyone!" for b in session.layout().blocks)
+    _in_step(panels)

@@ -135,3 +135,15 @@ def test_behaviours_keep_in_step_with_the_placeholders(demo):
     _roundtrip(demo)
     edit.undo()
     assert use.params == {"who": "everyone", "smile": "70"}
+
+
+def test_a_block_from_a_behaviour_leads_to_its_template_part(demo):
+    from core.authoring.layout import layout
+    lay = layout(demo)
+    hello = next(b for b in lay.blocks if b.label == "Hello, everyone!")
+    template, part = te.part_at(demo, hello.path)
+    assert template.name == "greet" and part is template.children[0].children[0]
+    smile = next(b for b in lay.blocks if b.label == "smile 70")
+    assert te.part_at(demo, smile.path)[1] is template.children[0].children[1]
+    own = next(b for b in lay.blocks if "ShowFace" in b.label)
+    assert te.part_at(demo, own.path) is None
