@@ -76,6 +76,7 @@ class TargetGuard:
         tight = brow[self.i] | follow[self.i, self.j]
         self.loose = np.where(tight, lipschitz, stretch) * dist[self.i, self.j] + slack
         self.e = (pts[self.j] - pts[self.i]) / np.maximum(dist[self.i, self.j], 1e-9)[:, None]
+        self._tight = tight
         self.rounds = rounds
         self.n = len(pts)
         # S smooths a correction along each line ([1 2 1]/4, closed lines wrap), a point's alone
@@ -96,32 +97,42 @@ class TargetGuard:
         self._smooth = np.linalg.matrix_power(S, spread)
 
     def _limited(self, rel: np.ndarray) -> np.ndarray:
-        """The pairs' relative displacements (j − i) within the bounds: along the base
-        direction from i to j at least −bound (closing in) and at most loose (parting), across
-        it at most loose."""
-        along = (rel * self.e).sum(1)
-        across = rel - along[:, None] * self.e
-        norm = np.linalg.norm(across, axis=1)
-        tight = self.loose <= self.bound  # both ways alike: the pair's ball, as before
-        scale = np.minimum(1.0, self.bound / np.maximum(np.linalg.norm(rel, axis=1), 1e-12))
-        along = np.clip(along, -self.bound, self.loose)
-        across = across * np.minimum(1.0, self.loose / np.maximum(norm, 1e-12))[:, None]
-        return np.where(tight[:, None], rel * scale[:, None], along[:, None] * self.e + across)
+        """The pairs' relative displacements (j − i) within the bounds: a tight pair's within
+        its ball (radius bound); a loose one's along the base direction from i to j at least
+        −bound (closing in) and at most loose (parting), across it at most loose."""
+        out = rel.copy()
+        t, l = self._tight, ~self._tight
+        if t.any():
+            r = rel[t]
+            out[t] = r * np.minimum(1.0, self.bound[t] / np.maximum(np.hypot(r[:, 0], r[:, 1]),
+                                                                    1e-12))[:, None]
+        if l.any():
+            r, e = rel[l], self.e[l]
+            along = r[:, 0] * e[:, 0] + r[:, 1] * e[:, 1]
+            across = r - along[:, None] * e
+            norm = np.hypot(across[:, 0], across[:, 1])
+            loose = self.loose[l]
+            along = np.clip(along, -self.bound[l], loose)
+            out[l] = along[:, None] * e + across * np.minimum(1.0, loose / np.maximum(norm, 1e-12))[:, None]
+        return out
 
     def __call__(self, d: np.ndarray) -> np.ndarray:
         """Displacements d (N, 2) of the base points, made consistent."""
         if len(self.i) == 0:
             return d
         d = np.array(d, dtype=np.float64)
+        b, L, e = self.bound + 1e-6, self.loose + 1e-6, self.e
         for k in range(self.rounds + 2):
             rel = d[self.j] - d[self.i]
-            ok = self._limited(rel)
-            bad = np.abs(rel - ok).max(1) > 1e-6
+            along = rel[:, 0] * e[:, 0] + rel[:, 1] * e[:, 1]
+            n2 = rel[:, 0] ** 2 + rel[:, 1] ** 2
+            bad = np.where(self._tight, n2 > b * b,
+                           (along < -b) | (along > L) | (n2 - along ** 2 > L * L))
             if not bad.any():
                 break
             # the point j's displacement pulled into the bounds around d_i
             j = self.j[bad]
-            delta = ok[bad] - rel[bad]
+            delta = self._limited(rel)[bad] - rel[bad]
             count = np.maximum(np.bincount(j, minlength=self.n), 1)
             step = np.stack([np.bincount(j, delta[:, 0], self.n),
                              np.bincount(j, delta[:, 1], self.n)], 1) / count[:, None]

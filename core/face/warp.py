@@ -2,10 +2,13 @@
 
 Precomputed once per (base image, base features): the sparse weights W and the membrane
 correction K (core.face.warp_weights).
-Per frame: d = target − base, made consistent (core.face.target_guard.TargetGuard: the outline gives
-way where it would cross the eyes, brows, nose or lips) → F = W @ d on the base-side grid → the
-backward field B with x = s + F(s) by fixed-point steps (Newton where they do not converge) → the misses at the
-target points spread by K → folds smoothed away → upsampled → one cv2.remap.
+
+Per frame: d = target − base, made consistent (core.face.target_guard.TargetGuard: the outline
+gives way where it would cross the eyes, brows, nose or lips) → F = W @ d on the base-side grid
+→ the backward field B with x = s + F(s) by fixed-point steps (Newton where they do not
+converge, core.face.coarse_field) → the misses at the target points spread by K → folds smoothed
+away → upsampled → one cv2.remap. All of it only on the grid box where the pruned weights can
+move anything (outside it the map is the identity, exactly), with fixed-point maps.
 """
 from __future__ import annotations
 
@@ -16,7 +19,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from core.errors import ShowFaceError
-from core.face.coarse_field import _folded_nodes, bilinear, newton_inverse, untangle  # noqa: F401
+from core.face.coarse_field import bilinear, newton_inverse, untangle
 from core.face.displacements import displacements, feature_layout, target_points  # noqa: F401
 from core.face.features import FaceFeatures
 from core.face.newareas import fill_mouth, mouth_split, split_mouth_map
@@ -94,7 +97,13 @@ class FixWarper:
 
     # --- the coarse field ----------------------------------------------------------------
     def _displacements(self, target: FaceFeatures) -> np.ndarray:
-        return self.guard(displacements(self.features, target))
+        """target − base, made consistent; a target of the base's very structure (every frame
+        of an animation) by one subtraction."""
+        base = self.features
+        same = (target.lines.keys() == base.lines.keys() and target.points.keys() == base.points.keys()
+                and all(target.lines[n].points.shape == l.points.shape for n, l in base.lines.items()))
+        d = target.all_points() - self.base_points if same else displacements(base, target)
+        return self.guard(d)
 
     def forward_field(self, target: FaceFeatures, d: np.ndarray | None = None) -> np.ndarray:
         """Base-side coarse displacement F (gh, gw, 2): where each base point goes."""
