@@ -7,9 +7,11 @@ time T is that callback's first sample + (T - dac)·rate, never past what was wr
 shown by it follow the sound however the device buffers, starts late or stalls; the one at
 the play position waits until its sound is heard.
 
-A device that takes samples far faster than real time (ALSA's `null` PCM does: about 3000×
-here) or stops taking them (unplugged, a server gone) cannot be a clock: the clock then falls
-back to the wall clock from where the story is, closes the stream, and says why in `note`.
+A device that takes samples far faster than real time (ALSA's `null` PCM, a usual default in
+containers, takes them 500-3000× faster) or stops taking them (unplugged, a server gone)
+cannot be a clock: the clock then falls back to the wall clock from where the story is,
+closes the stream, and says why in `note`. A device that does not take the voice's rate (a
+JACK server, a bare ALSA hw device) plays it resampled at its own.
 """
 from __future__ import annotations
 
