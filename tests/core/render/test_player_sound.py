@@ -177,7 +177,7 @@ def test_a_story_plays_by_the_sound_card_clock(player, tap, assets):
 def test_the_video_stops_when_the_device_stops(player, tap, jack, assets):
     server, _ = jack
     shown = _shown(player)
-    player.load(assets / "stories" / "demo.fml")
+    player.load(assets / "stories" / "fig3-7-static.fml")
     player.play()
     _wait_for(lambda: len(shown) >= 25)
     server.pause()
@@ -210,7 +210,7 @@ def test_a_device_that_stops_too_long_is_given_up(player, jack, assets, monkeypa
     shown = _shown(player)
     blocks = []
     player.on_audio(lambda i, b: blocks.append(i))
-    player.load(assets / "stories" / "demo.fml")
+    player.load(assets / "stories" / "fig3-7-static.fml")
     player.play()
     _wait_for(lambda: len(shown) >= 10)
     server.pause()
