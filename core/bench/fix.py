@@ -5,6 +5,12 @@ The astronaut's features come from dlib's 68-point detector when it is installed
 extra), else from IMM subject 01's landmarks fitted into the face box. Every frame warps to a
 new random mix of five displacement patterns (smile, open mouth, brows up, blink, head turn).
 Precomputation (the sparse weights) is timed once and reported apart.
+
+The FIX frame and the remap are interleaved frame by frame; ratios are given as the best of
+each, the median of the paired ratios (wall time) and the ratio of median process-CPU times
+(what the work costs whatever else the machine runs). The warp remaps only the box where its
+field can move pixels (fix_remapped_share of the image); imm_* repeats the comparison on an IMM
+photo whose face fills it, so the box is the whole image.
 """
 from __future__ import annotations
 
