@@ -90,6 +90,12 @@ def untangle(B: np.ndarray, grid_step: int, min_det: float = 0.15, rounds: int =
     around what the last round smoothed, and stops when nothing folds.
     """
     gh, gw = B.shape[:2]
+    # a cell's corner Jacobian is (1 + a)(1 + d) - bc for neighbour differences a..d (cells):
+    # with all of them below (1 - min_det) / 2 it exceeds min_det, and nothing can fold
+    if B.size == 0 or max(float(np.abs(np.diff(B, axis=0)).max(initial=0.0)),
+                          float(np.abs(np.diff(B, axis=1)).max(initial=0.0))) \
+            < 0.5 * (1 - min_det) * grid_step:
+        return B
     y0, y1, x0, x1 = 0, gh, 0, gw  # the window where a cell can fold
     for _ in range(rounds):
         bad = _folded_nodes(B[y0:y1, x0:x1] / grid_step, min_det)

@@ -63,6 +63,8 @@ class FixWarper:
         self.base_points = features.all_points()
         self._layout = feature_layout(features)
         self.guard = TargetGuard(features, self._layout)
+        lip_rows = [np.arange(sl.start, sl.stop) for n, sl in self._layout.items() if "Lip" in n]
+        self._lip_rows = np.concatenate(lip_rows) if lip_rows else None
         self.W, self.K, (gh, gw) = build_weights(features, self.size, self.grid_step)
         K = self.K.copy()
         K[np.abs(K) < PRUNE] = 0.0  # a 25 px miss spread by under 0.05 px is dropped
@@ -127,11 +129,15 @@ class FixWarper:
         reach = max(float(np.abs(F_support).max(initial=0.0)), float(np.abs(d).max(initial=0.0)))
         m = BOX_MARGIN + int(np.ceil(reach / self.grid_step))
         r0, r1, c0, c1 = max(r0 - m, 0), min(r1 + m, gh), max(c0 - m, 0), min(c1 + m, gw)
-        lips = [line.points for name, line in target.lines.items() if "Lip" in name]
+        if self._lip_rows is not None and d.shape == self.base_points.shape:
+            # the guard moves an estimated inner lip by under a lip's thickness: the margin holds it
+            lips = [self.base_points[self._lip_rows] + d[self._lip_rows]]
+        else:
+            lips = [line.points for name, line in target.lines.items() if "Lip" in name]
         if lips:
             lo, hi = np.concatenate(lips).min(0), np.concatenate(lips).max(0)
-            (lc0, lr0), (lc1, lr1) = ((lo + 0.5) / self.grid_step).astype(int), \
-                ((hi + 0.5) / self.grid_step).astype(int) + 3
+            (lc0, lr0), (lc1, lr1) = np.floor((lo + 0.5) / self.grid_step).astype(int) - 1, \
+                np.floor((hi + 0.5) / self.grid_step).astype(int) + 3
             r0, r1 = max(min(r0, lr0), 0), min(max(r1, lr1), gh)
             c0, c1 = max(min(c0, lc0), 0), min(max(c1, lc1), gw)
         return r0, r1, c0, c1
@@ -240,8 +246,8 @@ class FixWarper:
         y0, y1, x0, x1 = region
         if y1 > y0 and x1 > x0:
             xy, frac = cv2.convertMaps(m[y0:y1, x0:x1], None, cv2.CV_16SC2)
-            out[y0:y1, x0:x1] = cv2.remap(self.image, xy, frac, cv2.INTER_LINEAR,
-                                          borderMode=cv2.BORDER_REPLICATE)
+            cv2.remap(self.image, xy, frac, cv2.INTER_LINEAR, dst=out[y0:y1, x0:x1],
+                      borderMode=cv2.BORDER_REPLICATE)
         return out
 
     def backward_map(self, target: FaceFeatures) -> tuple[np.ndarray, np.ndarray]:
