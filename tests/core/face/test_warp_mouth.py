@@ -72,7 +72,8 @@ def test_opening_keeps_the_upper_teeth_and_opens_a_dark_gap(demo):
     got = [r for r in _teeth_rows(out, target, 215) if len(r)]
     assert got
     tall = np.median([r.max() - r.min() + 1 for r in got])
-    assert abs(tall - teeth) < 0.25 * teeth, (teeth, tall)
+    # the photo's teeth are 3 rows tall: a row more or less is rounding, a stretch is more
+    assert abs(tall - teeth) <= max(1.0, 0.25 * teeth), (teeth, tall)
     # the band's top stays under the upper lip
     top_base = np.median([r.min() - _line_y(features, "HighLipBottom", x) for r, x in
                           zip(_teeth_rows(image, features, 215), _middle_columns(features))
