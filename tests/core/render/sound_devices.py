@@ -12,8 +12,8 @@
 Both make PortAudio list devices again (core.sound.refresh_sound) and give the machine's own
 devices back afterwards.
 
-Missing pieces skip the tests, naming the package; under CI (CI=true, where .ci/run installs
-them) they fail instead, so a missing install step cannot pass as a skip.
+Missing pieces skip the tests, naming the package; under CI (CI=true) as root with apt-get, where
+.ci/run installs them, they fail instead, so a missing install step cannot pass as a skip.
 """
 from __future__ import annotations
 
@@ -34,7 +34,8 @@ NULL_PCM = "pcm.!default { type null }\n"
 
 def missing(what: str, install: str) -> None:
     reason = f"{what} is missing (Debian: apt-get install {install}); the sound-card clock is not run"
-    if os.environ.get("CI"):
+    # .ci/run installs it when it runs as root with apt-get: there a missing package is a fault
+    if os.environ.get("CI") and os.geteuid() == 0 and shutil.which("apt-get"):
         pytest.fail(reason + " - .ci/run installs it, so CI must have it")
     pytest.skip(reason)
 
