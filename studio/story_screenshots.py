@@ -7,7 +7,8 @@ real app, at a common 1920×1080 screen.
 Opens a throw-away copy of the bundled demo project, fits the timeline, selects the talk "I am
 ShowFace…" with the playhead in it (timeline.png), shows the FML source in step with that
 selection (timeline-xml.png), then sets the event mood = 0 and stills the preview inside the
-branch it takes (preview.png). Captures the X screen with ImageMagick's `import`.
+branch it takes (preview.png), then opens the Templates dock on the demo's greeting template
+(templates.png). Captures the X screen with ImageMagick's `import`.
 """
 from __future__ import annotations
 
@@ -63,13 +64,22 @@ def main(argv: list[str] | None = None) -> int:
         session.set_time(5200.0)
         panels.preview.slicer.force_sync()
 
-    def finish() -> None:
+    def templates() -> None:
         shot("preview.png")
+        panels.templates_dock.show()
+        panels.templates_dock.raise_()
+        panels.templates.tree.expandAll()
+        top = panels.templates.tree.topLevelItem(0)
+        if top is not None and top.childCount():
+            panels.templates.tree.setCurrentItem(top.child(0))
+
+    def finish() -> None:
+        shot("templates.png")
         win.ask_unsaved = lambda: "discard"
         win.close()
         app.quit()
 
-    steps = [select_talk, xml, branch, finish]
+    steps = [select_talk, xml, branch, templates, finish]
 
     def run(k: int) -> None:  # one after the other, each with time to draw
         steps[k]()
