@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from PySide6.QtCore import QObject, Qt, Signal
+from PySide6.QtCore import QObject, Qt, QTimer, Signal
 from PySide6.QtGui import QAction, QKeySequence, QPixmap
 from PySide6.QtWidgets import (QCheckBox, QComboBox, QLabel, QLineEdit, QPushButton,
                                QSizePolicy, QSlider, QVBoxLayout, QWidget)
@@ -92,10 +92,12 @@ class PreviewPanel(QWidget):
         layout.addWidget(self.transport)
         layout.addWidget(self.events_host)
         layout.addWidget(self.notice)
-        from core.sound import sound_available
-        note = sound_available()[1]
-        self.notice.setText(f"{note[0].upper()}{note[1:]}. Playing on silently." if note else "")
-        self.notice.setVisible(bool(note))
+        # the sound notice follows the Player: it may give a device up while playing (one not
+        # paced in real time, or that stopped) and play on silently; looked at while playing
+        self.sound_watch = QTimer(self)
+        self.sound_watch.setInterval(200)
+        self.sound_watch.timeout.connect(self._watch_sound)
+        self._update_notice()
         for key, slot in (("Left", lambda: self.step(-1)), ("Right", lambda: self.step(1)),
                           ("Home", self.stop)):
             action = QAction(self)
@@ -108,6 +110,29 @@ class PreviewPanel(QWidget):
         session.events_changed.connect(self._story_changed)
         session.time_changed.connect(self._time_changed)
         self._story_changed()
+
+    # ---- the sound notice ----------------------------------------------------------------------
+    def sound_note(self) -> str | None:
+        """Why playing is silent, or None when it sounds: the session Player's note once there
+        is one (it knows whether its device was given up), else whether sound is there at all."""
+        if self.session.has_player:
+            return self.session.player.sound_note
+        from core.sound import sound_available
+        return sound_available()[1]
+
+    def _update_notice(self) -> None:
+        note = (self.sound_note() or "").rstrip(".")
+        text = f"{note[0].upper()}{note[1:]}." if note else ""
+        if note and "silently" not in note:          # a give-up note says so already
+            text += " Playing on silently."
+        if text != self.notice.text():
+            self.notice.setText(text)
+        self.notice.setVisible(bool(note))
+
+    def _watch_sound(self) -> None:
+        self._update_notice()
+        if not self.playing:
+            self.sound_watch.stop()
 
     # ---- state ---------------------------------------------------------------------------
     @property
@@ -306,6 +331,8 @@ class PreviewPanel(QWidget):
         self.player.seek(t)
         self.player.play()
         self.play_button.setText("❚❚ Pause")
+        self._update_notice()
+        self.sound_watch.start()
 
     def pause(self) -> None:
         if self.playing:
@@ -320,6 +347,7 @@ class PreviewPanel(QWidget):
         self.session.set_time(0.0)
 
     def _ended(self) -> None:
+        self._update_notice()
         if self.loop_range() is not None:
             self.player.seek(self.loop_range()[0])
             self.player.play()
@@ -340,6 +368,7 @@ class PreviewPanel(QWidget):
             self.event_value.clear()
 
     def shutdown(self) -> None:
+        self.sound_watch.stop()
         if self.session.has_player:
             self.session.player.stop()
         self.slicer.shutdown()
