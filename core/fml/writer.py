@@ -23,6 +23,8 @@ _TOKEN = re.compile(r"""<!--.*?-->|<!\[CDATA\[.*?\]\]>|<\?.*?\?>|</([A-Za-z_][\w
                     r"""|<([A-Za-z_][\w.\-:]*)(?:[^>"']|"[^"]*"|'[^']*')*>""", re.S)
 _COMMENT = re.compile(r"<!--.*?-->", re.S)
 _DECLARATION = re.compile(r"^\s*<\?xml[^>]*\?>\s*")
+_ATTRIBUTE = re.compile(r"""(\s+)([A-Za-z_][\w.\-:]*)(\s*=\s*)("[^"]*"|'[^']*')""")
+_ESCAPES = {"&": "&amp;", "<": "&lt;", ">": "&gt;", "\n": "&#10;", "\r": "&#13;", "\t": "&#9;"}
 
 
 def to_element(node: m.Node | m.Document) -> etree._Element:
@@ -124,6 +126,34 @@ def _open_tag(node: m.Node, empty: bool) -> str:
     return text if empty else text[:-2] + ">"
 
 
+def _escape(value: str, quote: str | None = None) -> str:
+    out = "".join(_ESCAPES.get(c, c) for c in value) if quote else (
+        value.replace("&", "&amp;").replace("<", "&lt;").replace(">", "&gt;"))
+    return out.replace(quote, "&quot;" if quote == '"' else "&apos;") if quote else out
+
+
+def _patched_tag(tag: str, old: dict, new: dict, empty: bool) -> str:
+    """The author's start tag `tag` (attributes `old`) with the attributes `new`: unchanged ones
+    as written (order, quotes, line breaks), changed values in their quotes, removed ones gone,
+    added ones at the end; `<x/>` or `<x>` as `empty` says."""
+    def one(mt: re.Match) -> str:
+        name = mt.group(2)
+        if name not in new:
+            return ""
+        if new[name] == old.get(name):
+            return mt.group(0)
+        quote = mt.group(4)[0]
+        return f"{mt.group(1)}{name}{mt.group(3)}{quote}{_escape(new[name], quote)}{quote}"
+    body = tag[:-2] if tag.endswith("/>") else tag[:-1]
+    body = _ATTRIBUTE.sub(one, body)
+    added = "".join(f' {k}="{_escape(v, chr(34))}"' for k, v in new.items() if k not in old)
+    if added:
+        body = body.rstrip() + added
+    if empty:
+        return body.rstrip() + "/>"
+    return body.rstrip() + ">" if tag.endswith("/>") else body + ">"
+
+
 class _Writer:
     def __init__(self):
         self.claimed: dict[int, set[int]] = {}     # id(source) -> elements already written
@@ -204,25 +234,35 @@ class _Writer:
             out.append(src.text[src.start[i]:src.end[i]])
             return
         self.claim(src, i, 1)
-        kept = node.attributes() == dict(src.elements[i].attrib)
         tail = src.tail(i)
         kids = getattr(node, "children", None)
-        if isinstance(node, m.Talk) or (kids is None and not _COMMENT.search(tail or "")):
-            el = to_element(node)
-            out.append(etree.tostring(el, encoding="unicode", with_tail=False))
+        if isinstance(node, m.Talk):
+            el = src.elements[i]
+            same_text = tail is not None and node.text == " ".join((el.text or "").split())
+            inner = src.text[src.open_end[i]:src.text.rindex("</", 0, src.end[i])] if same_text \
+                else _escape(node.text or "")
+            out.append(self.tag(node, src, i, False) + inner + "</talk>")
             return
-        if kids is None:               # an empty element with comments inside it
-            out.append(_open_tag(node, False) + tail + f"</{node.TAG}>")
+        if kids is None:
+            if not _COMMENT.search(tail or ""):
+                out.append(self.tag(node, src, i, True))
+            else:                      # an empty element with comments inside it
+                out.append(self.tag(node, src, i, False) + tail + f"</{node.TAG}>")
             return
-        open_tag = src.text[src.start[i]:src.open_end[i]] if kept and tail is not None else None
-        self.content(node, depth, out, (src, i), open_tag or _open_tag(node, False))
+        self.content(node, depth, out, (src, i), self.tag(node, src, i, False))
+
+    @staticmethod
+    def tag(node, src: _Source, i: int, empty: bool) -> str:
+        """Element i's start tag as the author wrote it, with node's attributes now."""
+        return _patched_tag(src.text[src.start[i]:src.open_end[i]], dict(src.elements[i].attrib),
+                            node.attributes(), empty)
 
     def content(self, node, depth: int, out: list[str], found, open_tag: str) -> None:
         """A container's start tag, its children with what precedes each, its end tag."""
         src, i = found if found else (None, None)
         tail = src.tail(i) if src is not None else None
         if not node.children and not _COMMENT.search(tail or ""):
-            out.append(_open_tag(node, True))
+            out.append(self.tag(node, src, i, True) if src is not None else _open_tag(node, True))
             return
         out.append(open_tag)
         for child in node.children:

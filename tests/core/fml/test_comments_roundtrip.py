@@ -139,7 +139,7 @@ def test_a_changed_element_keeps_its_comment_and_its_neighbours_layout():
     SetAttribute(doc, par.children[0], "duration", "900").do()
     out = fml.dumps(doc)
     assert out.startswith("<!-- my story -->\n<fml>")
-    assert '<!-- the greeting -->\n        <talk duration="900">Hello there</talk>' in out
+    assert '<!-- the greeting -->\n        <talk duration="900">Hello   there</talk>' in out
     assert '<expr   type="smile"  val="40"\n                duration="800"/>   <!-- a wide smile -->' in out
     assert "<!-- last words -->\n      </par>" in out
     # wrapped one level deeper (what adding a block beside an act's content does)
@@ -195,4 +195,4 @@ def test_adopt_source_takes_the_new_texts_comments_and_keeps_the_nodes():
     adopt_source(doc, fml.parse(text))
     assert doc.story.children[0].children[0] is nop and fml.dumps(doc) == text
     SetAttribute(doc, nop, "duration", "7").do()
-    assert '<!-- wait -->\n      <nop duration="7"/>' in fml.dumps(doc)
+    assert "<!-- wait -->\n      <nop duration='7'/>" in fml.dumps(doc)   # the author's quotes
