@@ -4,7 +4,7 @@ Typing is parsed after a short pause (or at once with Apply): a text that parses
 document's content with one undoable command (the timeline follows); one that does not is
 marked at each problem's line, listed below, and the last good timeline stays. A change made
 elsewhere (timeline, properties, undo) rewrites the text unless the user is in the middle of an
-unparsed edit here; the rewrite keeps the user's comments and layout (core.fml.writer), also
+unparsed edit here (a text that did not parse stays, marked, until Revert or a good Apply); the rewrite keeps the user's comments and layout (core.fml.writer), also
 those of a text that changed nothing but them.
 """
 from __future__ import annotations
@@ -55,6 +55,7 @@ class XmlView(QWidget):
         self._applying = False
         self.editor.textChanged.connect(self._typed)
         session.changed.connect(self._document_changed)
+        session.document_replaced.connect(self.show_document)
         session.selection_changed.connect(self.show_selection)
         self.selected_line: int | None = None
         self.show_document()
@@ -63,8 +64,10 @@ class XmlView(QWidget):
     def _document_changed(self) -> None:
         if self._applying:
             return          # our own edit: the text is already what the user typed
-        if self.problems and self._timer.isActive():
-            return          # keep the user's unfinished text
+        if self.problems:   # the user's unfinished text: keep it (Revert shows the story)
+            self._mark(self.problems, "The story changed elsewhere meanwhile; Revert shows it "
+                                      "(your text here is kept).")
+            return
         self.show_document()
 
     def show_document(self) -> None:
@@ -144,7 +147,7 @@ class XmlView(QWidget):
         self._mark([])
         return True
 
-    def _mark(self, problems: list[Problem]) -> None:
+    def _mark(self, problems: list[Problem], note: str = "") -> None:
         self.problems = list(problems)
         selections = []
         for p in problems:
@@ -170,7 +173,8 @@ class XmlView(QWidget):
         if problems:
             lines = [f"line {p.line}: {p.message}" if p.line else p.message for p in problems[:4]]
             self.status.setStyleSheet("color: #b71c1c;")
-            self.status.setText("Not applied — the timeline keeps the last good story.\n" + "\n".join(lines))
+            self.status.setText("Not applied — the timeline keeps the last good story.\n"
+                                + (note + "\n" if note else "") + "\n".join(lines))
         else:
             self.status.setStyleSheet("color: #2e7d32;")
             self.status.setText("In step with the timeline.")
