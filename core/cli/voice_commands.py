@@ -12,26 +12,8 @@ from core.errors import ShowFaceError
 
 
 def _wav_recordings(folder: Path):
-    from core.speech.audio_io import read_wav  # noqa: PLC0415
-    from core.speech.diphone.grid import Recording  # noqa: PLC0415
-
-    wavs = sorted(p for p in folder.iterdir() if p.suffix.lower() == ".wav")
-    if not wavs:
-        raise ShowFaceError("no .wav files here", file=folder,
-                            hint="put NAME.wav recordings with NAME.txt transcripts in the folder, "
-                                 "or use --grid for a GRID-layout folder")
-    recs = []
-    for wav in wavs:
-        txt = wav.with_suffix(".txt")
-        if not txt.is_file():
-            raise ShowFaceError("this recording has no transcript", file=wav,
-                                hint=f"write the words spoken in it to {txt.name}")
-        transcript = " ".join(txt.read_text(encoding="utf-8", errors="replace").split())
-        if not transcript:
-            raise ShowFaceError("the transcript is empty", file=txt, hint="write the words spoken")
-        audio, sr = read_wav(wav)
-        recs.append(Recording(wav.stem, audio, sr, transcript))
-    return recs
+    from core.speech.diphone.recordings import wav_recordings  # noqa: PLC0415 - shared with the studio
+    return wav_recordings(folder)
 
 
 def _grid_recordings(folder: Path, limit: int | None):
