@@ -25,36 +25,42 @@ GENERIC_INMOUTH = ASSETS / "generic" / "inmouth.png"
 # mean luminance of the generic image's teeth row, matched to the face's light
 _GENERIC_SKIN_REFERENCE = 165.0
 _GENERIC_SKIN_CHROMA = 0.35  # (max − min channel) / luma of typical skin
+_FILL_FEATHER = 0.025  # the fill's edge blur, per mouth width
 
 
 def generic_inmouth_image(width: int = 240, height: int = 120, seed: int = 3) -> np.ndarray:
     """A procedural open mouth (RGB uint8): upper teeth, dark cavity, tongue, lower teeth.
 
     Drawn from scratch (no photo), so it can be shipped with no terms; assets/generic/inmouth.png
-    is this function's output.
+    is this function's output. Its colours follow real open mouths (IMM state-6 photos): the
+    cavity a dark red-brown (L* about 12, a* about 15), not black; the teeth a short band in
+    the upper lip's shadow, dimmer at their tips; the tongue a muted red rising at the bottom.
     """
     rng = np.random.default_rng(seed)
     y, x = np.mgrid[0:height, 0:width].astype(np.float64)
     u = (x - width / 2) / (width / 2)  # -1..1 across
     v = y / height                       # 0 top .. 1 bottom
     depth = np.clip(1 - 0.6 * u ** 2, 0, 1)
-    cavity = np.stack([70 - 40 * depth, 28 - 18 * depth, 26 - 16 * depth], -1)
-    img = cavity + rng.normal(0, 2.0, cavity.shape)
-    # upper teeth: a band along the top whose gums curve, teeth narrower towards the corners
-    teeth_low = 0.30 + 0.05 * np.cos(u * np.pi / 2)
-    upper = (v < teeth_low) & (np.abs(u) < 0.92)
+    # light reaches the corners and the rows under the teeth (the palate's front) a little
+    lit = (1 - depth) + 0.35 * np.exp(-((v - 0.3) / 0.12) ** 2)
+    cavity = np.array([42.0, 16, 19]) + lit[..., None] * np.array([45.0, 22, 18])
+    img = cavity + rng.normal(0, 1.5, cavity.shape)
+    # upper teeth: a short band along the top, narrower towards the corners; soft tips
+    teeth_low = 0.14 + 0.06 * np.cos(u * np.pi / 2)
     phase = np.arcsin(np.clip(u, -1, 1)) / (np.pi / 2) * 4.5  # ~9 visible teeth
-    gap = np.abs(np.sin(np.pi * phase)) ** 24  # 1 between teeth
-    shade = 1 - 0.45 * u ** 2 - 0.35 * (v / teeth_low) ** 4
-    tooth = np.stack([226, 214, 192], -1) * (shade * (1 - 0.35 * gap))[..., None]
-    img = np.where(upper[..., None], tooth, img)
-    # tongue: a soft red mound rising from the bottom
-    tongue = np.exp(-(u / 0.55) ** 2 - ((v - 0.95) / 0.22) ** 2)
-    img = img * (1 - 0.8 * tongue[..., None]) + 0.8 * tongue[..., None] * np.array([150, 62, 64])
-    # lower teeth: a thinner band at the bottom
-    lower = (v > 0.86 - 0.04 * np.cos(u * np.pi / 2)) & (np.abs(u) < 0.75)
-    tooth_l = np.stack([205, 195, 178], -1) * (1 - 0.5 * u ** 2)[..., None] * (1 - 0.3 * gap)[..., None]
-    img = np.where(lower[..., None], tooth_l, img)
+    gap = np.abs(np.sin(np.pi * phase)) ** 8  # 1 between teeth
+    shade = (1 - 0.4 * u ** 2 - 0.25 * (v / teeth_low) ** 4) * (1 - 0.2 * np.exp(-v / 0.03))
+    tooth = np.array([236.0, 226, 206]) * (shade * (1 - 0.22 * gap))[..., None]
+    upper = np.clip((teeth_low - v) * height / 2.0 + 0.5, 0, 1) * (np.abs(u) < 0.92)
+    img = img * (1 - upper[..., None]) + tooth * upper[..., None]
+    # tongue: a soft, muted red mound rising from the bottom
+    tongue = np.exp(-(u / 0.6) ** 2 - ((v - 0.97) / 0.24) ** 2)
+    img = img * (1 - 0.75 * tongue[..., None]) + 0.75 * tongue[..., None] * np.array([138, 58, 60])
+    # lower teeth: a thin band at the bottom, in the lower lip's shadow
+    lower = np.clip((v - (0.93 - 0.03 * np.cos(u * np.pi / 2))) * height / 2.0 + 0.5, 0, 1) \
+        * (np.abs(u) < 0.7)
+    tooth_l = np.array([190.0, 178, 160]) * ((1 - 0.5 * u ** 2) * (1 - 0.22 * gap))[..., None]
+    img = img * (1 - lower[..., None]) + tooth_l * lower[..., None]
     img = cv2.GaussianBlur(img, (0, 0), 0.8)
     return np.clip(img, 0, 255).astype(np.uint8)
 
@@ -158,7 +164,8 @@ def fill_mouth(warped: np.ndarray, target_features: FaceFeatures,
             chroma = float(np.ptp(skin_rgb) / max(skin, 1.0))
             luma = _luma(inside)[..., None]
             inside = luma + (inside - luma) * np.clip(chroma / _GENERIC_SKIN_CHROMA, 0.0, 1.0)
-    alpha = mouth_mask(box.shape[:2], polygon - lo, max(0.6, 0.015 * width))[..., None]
+    # a soft edge: real openings fade into the lips over a few per cent of the mouth's width
+    alpha = mouth_mask(box.shape[:2], polygon - lo, max(0.6, _FILL_FEATHER * width))[..., None]
     box = box * (1 - alpha) + inside * alpha
     out[lo[1]:hi[1] + 1, lo[0]:hi[0] + 1] = np.clip(box + 0.5, 0, 255).astype(out.dtype)
     return out
@@ -227,7 +234,12 @@ _SPLIT_DEFAULT = 0.6    # when the opening shows no clear bright (teeth) band
 _SEAM_INSET = 0.5       # px: how far inside its marked edge a closed lip's meeting row is taken
 # the in-mouth image's rows shown in the band: below its upper teeth (cavity) to above its lower
 # teeth (the tongue's top), squeezed into the band, so even a narrow one gets the tongue's hint
-_CAVITY_FROM, _CAVITY_TO = 0.32, 0.84
+_CAVITY_FROM, _CAVITY_TO = 0.27, 0.88
+# the band's edges: how far (fraction of its height) and how strongly the light of the teeth
+# above and the lip below carries into it, and how much darker it is there (in their shadow)
+_EDGE_REACH = 0.3
+_EDGE_SHADOW = (0.75, 0.6)
+_EDGE_DIM = 0.6
 
 
 @dataclass(frozen=True)
@@ -390,11 +402,32 @@ def _fill_band(out: np.ndarray, gap: MouthGap, mouth_image: np.ndarray | None,
                        borderMode=cv2.BORDER_REPLICATE).astype(np.float32)
     if match_light:
         inside *= gap.light
-    alpha = gap.mask[..., None]
     box = out[gap.y0:gap.y0 + bh, gap.x0:gap.x0 + bw]
+    inside = _shade_band_edges(inside, box, gap, Y)
+    alpha = gap.mask[..., None]
     blend = box.astype(np.float32) * (1 - alpha) + inside * alpha
     box[...] = np.clip(blend + 0.5, 0, 255).astype(out.dtype)
     return out
+
+
+def _shade_band_edges(inside: np.ndarray, box: np.ndarray, gap: MouthGap,
+                      Y: np.ndarray) -> np.ndarray:
+    """The band's rows next to its edges shaded from what lies just outside it (the upper
+    teeth's tips above, the lower lip's inner edge below), in shadow, fading into the cavity:
+    a real opening darkens gradually away from the teeth and lips, never a hard-edged black
+    crescent. The lips themselves are not touched (the band's mask stays where it was)."""
+    bh, bw = gap.mask.shape
+    cols = np.arange(bw)
+    top, bottom = gap.top[0], gap.bottom[0]
+    above = box[np.clip(np.floor(top).astype(int) - gap.y0, 0, bh - 1), cols].astype(np.float32)
+    below = box[np.clip(np.ceil(bottom).astype(int) - gap.y0, 0, bh - 1), cols].astype(np.float32)
+    depth = np.maximum(bottom - top, 0.0)
+    reach = np.clip(_EDGE_REACH * depth, 0.6, 4.0)  # px over which an edge's light fades
+    wt = _EDGE_SHADOW[0] * np.exp(-np.maximum(Y - top, 0) / reach)
+    wb = _EDGE_SHADOW[1] * np.exp(-np.maximum(bottom - Y, 0) / reach)
+    wt, wb = wt[..., None], wb[..., None]
+    keep = np.clip(1 - wt - wb, 0, 1)
+    return inside * keep + _EDGE_DIM * (wt * above[None] + wb * below[None])
 
 
 def _light_factor(image: np.ndarray, polygon: np.ndarray) -> float:

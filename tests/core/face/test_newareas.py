@@ -39,8 +39,14 @@ def test_generic_inmouth_asset_is_the_generator_output(assets):
     assert GENERIC_INMOUTH.exists() and shipped.shape == generic_inmouth_image().shape
     assert np.abs(shipped.astype(int) - generic_inmouth_image().astype(int)).max() <= 1
     luma = _luma(shipped)
-    h = len(luma)
-    assert luma[: h // 5].mean() > 150 and luma[h // 3: 2 * h // 3].mean() < 60  # teeth, cavity
+    h, w = luma.shape
+    mid = np.s_[:, w // 4: 3 * w // 4]
+    assert luma[mid][: h // 8].mean() > 150  # the upper teeth
+    cavity = shipped[h // 3: 2 * h // 3, w // 4: 3 * w // 4].reshape(-1, 3).astype(float)
+    lab = cv2.cvtColor(shipped[h // 3: 2 * h // 3, w // 4: 3 * w // 4], cv2.COLOR_RGB2Lab)
+    # dark but not black, and red-brown like a real open mouth's inside (not grey)
+    assert 15 < luma[h // 3: 2 * h // 3].mean() < 60
+    assert (cavity[:, 0] - cavity[:, 1]).mean() > 15 and lab[..., 1].mean() > 128 + 8
 
 
 def test_fill_darkens_the_opened_mouth_like_the_real_photo(imm, open_mouths):
