@@ -69,6 +69,8 @@ class MainWindow(QMainWindow):
         self._attach(self.project)
         from studio.story_panels import install_story_panels  # story authoring (studio part 2)
         install_story_panels(self)
+        from studio.voice.voice_panel import install_voice_panel  # a character's voice
+        install_voice_panel(self)
         geometry, state = self.settings.value("geometry"), self.settings.value("window_state")
         if geometry is not None:
             self.restoreGeometry(geometry)
