@@ -237,9 +237,9 @@ _SEAM_INSET = 0.5       # px: how far inside its marked edge a closed lip's meet
 _CAVITY_FROM, _CAVITY_TO = 0.27, 0.88
 # the band's edges: how far (fraction of its height) and how strongly the light of the teeth
 # above and the lip below carries into it, and how much darker it is there (in their shadow)
-_EDGE_REACH = 0.3
-_EDGE_SHADOW = (0.75, 0.6)
-_EDGE_DIM = 0.6
+_EDGE_REACH = 0.35
+_EDGE_SHADOW = (0.8, 0.65)
+_EDGE_DIM = np.array([0.62, 0.5, 0.5], np.float32)  # a warm shadow: light inside a mouth reddens
 
 
 @dataclass(frozen=True)
