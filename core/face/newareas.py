@@ -25,7 +25,7 @@ GENERIC_INMOUTH = ASSETS / "generic" / "inmouth.png"
 # mean luminance of the generic image's teeth row, matched to the face's light
 _GENERIC_SKIN_REFERENCE = 165.0
 _GENERIC_SKIN_CHROMA = 0.35  # (max − min channel) / luma of typical skin
-_FILL_FEATHER = 0.025  # the fill's edge blur, per mouth width
+_FILL_FEATHER = 0.035  # the fill's edge blur, per mouth width
 
 
 def generic_inmouth_image(width: int = 240, height: int = 120, seed: int = 3) -> np.ndarray:
