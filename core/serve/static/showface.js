@@ -14,9 +14,22 @@
 // "end" {shown, dropped}, "state" {state, position_ms}, "error" {message}, "close". Every request
 // returns a Promise that rejects with the server's message (FILE:LINE:COL: ... for bad FML).
 //
-// Options: canvas, lead (s, default 0.08: the jitter buffer), sound (default true), sync ("clock",
-// the default, or "delay": the first version's fixed delay after arrival), queue (frames that may
+// Options: canvas, lead (s, default 0.08: the jitter buffer to start with, and the least it
+// shrinks to), adaptive (default true: the lead follows the arrival jitter; false keeps it fixed),
+// maxLead (s, default 0.3: the most it grows to), sound (default true), sync ("clock", the
+// default, or "delay": the first version's fixed delay after arrival), queue (frames that may
 // wait to be drawn, default 12).
+//
+// The adaptive lead (a jitter buffer): each sound block's transit (arrival less its place in
+// the stream) is compared with the least transit of the last ~4 s; the lead wanted is 1.25 x
+// the largest recent excess + 20 ms, between lead and maxLead. It jumps up at once and decays
+// by 10 ms a second of steady stream. Sound already scheduled is never moved: the lead grows by
+// a short silence put before a quiet block and shrinks by skipping the start of a quiet block;
+// a block that came too late to follow the last one starts 30 ms after it arrived.
+// Frames follow, because each block's story time stays mapped to where it plays. A block is
+// late (a gap: sound missing) only when it arrives after the previous one has finished;
+// stats.gaps and stats.gapMs count those, stats.padMs and stats.trimMs the silence put in or
+// skipped on purpose, stats.lead (ms, now) and stats.leadMax the lead.
 //
 // Keeping pictures with the sound (sync "clock"): sound blocks are scheduled back to back on a
 // WebAudio AudioContext `lead` ahead, so the block of story time t_ms starts at context time T;
@@ -31,6 +44,10 @@
 "use strict";
 
 const MAX_OFFSETS = 20000;        // per-frame offsets kept in stats (13 minutes at 25 fps)
+const SAFETY = 0.015;             // s: a block starting sooner than this after now is late
+const QUIET = 0.004;              // RMS below which a block is silence (a pause put in is not heard)
+const TRANSITS = 100;             // blocks whose transit is remembered (4 s at 25 fps)
+const DECAY = 0.01;               // s of lead given back a second of steady stream
 
 class ShowFacePlayer extends EventTarget {
   constructor(url, options = {}) {
@@ -41,6 +58,11 @@ class ShowFacePlayer extends EventTarget {
     }
     this.canvas = options.canvas || null;
     this.lead = options.lead ?? 0.08;
+    this.maxLead = Math.max(options.maxLead ?? 0.3, this.lead);
+    this._transits = [];           // recent block transits (s), see _adapt
+    this._nominal = null;          // AudioContext time the stream's next block would arrive at
+    this._resumeAfter = 0;         // after a pause: where the sound scheduled before it ends
+    this.adaptive = options.adaptive ?? true;    // also sets _lead (the lead now, s) and _peak
     this.sound = options.sound ?? true;
     this.sync = options.sync ?? "clock";
     this.queueLimit = options.queue ?? 12;
@@ -99,7 +121,9 @@ class ShowFacePlayer extends EventTarget {
     return this._request("play");
   }
   // what was sent before the pause plays out with its frames; the wall clock starts again
-  pause() { return this._request("pause").then((r) => { this._wallOrigin = null; return r; }); }
+  pause() {
+    return this._request("pause").then((r) => { this._wallOrigin = null; this._anchorAnew(); return r; });
+  }
   stop() {
     this._resetSync();
     return this._request("stop").then((r) => { this._resetSync(); return r; });
@@ -123,20 +147,31 @@ class ShowFacePlayer extends EventTarget {
     return s.drawn > 1 ? (s.drawn - 1) / ((s.lastDrawnAt - s.firstDrawnAt) / 1000) : 0;
   }
   get audioState() { return this._audio ? this._audio.state : "none"; }
+  get adaptive() { return this._adaptive; }
+  // switching starts again from `lead`
+  set adaptive(on) { this._adaptive = !!on; this._lead = this.lead; this._peak = 0; }
+  // the sound's lead now (s): `lead` when fixed, else where the jitter moved it
+  get currentLead() { return this._lead; }
   // the clock frames are due on now: "audio", "wall", or "delay" (fixed delay after arrival)
   get clock() { return this.sync === "delay" ? "delay" : (this._audioRunning() ? "audio" : "wall"); }
 
   // the presentation counters start again (received-bytes counters are kept)
   resetStats() {
     Object.assign(this.stats, { drawn: 0, dropped: 0, early: 0, offsets: [], offsetMean: 0,
-                                offsetMax: 0, clock: null, firstDrawnAt: null, lastDrawnAt: null });
+                                offsetMax: 0, clock: null, firstDrawnAt: null, lastDrawnAt: null,
+                                gaps: 0, gapMs: 0, padMs: 0, trimMs: 0,
+                                lead: this._lead * 1000, leadMax: this._lead * 1000 });
     this._offsetSum = 0;
   }
 
   // A test aid: hold every incoming message 0..maxMs (seeded random), in order, as a jittery
-  // network would. simulateJitter(0) turns it off.
-  simulateJitter(maxMs, seed = 1) {
-    this._jitter = maxMs > 0 ? { maxMs, random: seededRandom(seed) } : null;
+  // network would; with stallMs, also stall now and then (every stallEvery ms, 0.5-1.5x) for
+  // 0.5-1x stallMs, holding everything that arrives meanwhile, as a server or page that stalls
+  // under load does. simulateJitter(0) turns it off.
+  simulateJitter(maxMs, seed = 1, { stallMs = 0, stallEvery = 1000 } = {}) {
+    this._jitter = maxMs > 0 || stallMs > 0
+      ? { maxMs, stallMs, stallEvery, random: seededRandom(seed), nextStall: null, stallEnd: 0 }
+      : null;
   }
 
   // ---- inside -------------------------------------------------------------------------------
@@ -156,8 +191,17 @@ class ShowFacePlayer extends EventTarget {
     if (!j && !this._held.length) return this._message(data);
     // held in one queue: timers alone could fire out of order (they round to whole ms)
     const now = performance.now();
+    let hold = j ? j.random() * j.maxMs : 0;
+    if (j && j.stallMs > 0) {
+      if (j.nextStall === null) j.nextStall = now + j.stallEvery * (0.5 + j.random());
+      if (now >= j.nextStall) {
+        j.stallEnd = now + j.stallMs * (0.5 + 0.5 * j.random());
+        j.nextStall = j.stallEnd + j.stallEvery * (0.5 + j.random());
+      }
+      hold = Math.max(hold, j.stallEnd - now);
+    }
     const release = Math.max(this._held.length ? this._held[this._held.length - 1][0] : 0,
-                             now + (j ? j.random() * j.maxMs : 0));
+                             now + hold);
     this._held.push([release, data]);
     if (this._held.length === 1) this._release();
   }
@@ -224,16 +268,19 @@ class ShowFacePlayer extends EventTarget {
     let energy = 0;
     for (let i = 0; i < pcm.length; i++) energy += pcm[i] * pcm[i];
     const level = pcm.length ? Math.sqrt(energy / pcm.length) / 32768 : 0;
-    let start = null;
-    if (this.sound && this.info && pcm.length > 0) start = this._schedule(pcm);
+    let plan = { start: null, gap: 0, pad: 0, trim: 0 };
+    if (this.sound && this.info && pcm.length > 0) plan = this._schedule(pcm, level);
+    const start = plan.start;
     if (start !== null) {
       this._blocks.set(index, { t_ms, start });
       if (this._blocks.size > 256) this._blocks.delete(this._blocks.keys().next().value);
     }
-    this._emit("audio", { index, t_ms, samples: pcm.length, level, start });
+    // start: the AudioContext time the block's first sample maps to (a skipped start included)
+    this._emit("audio", { index, t_ms, samples: pcm.length, level, start, gap: plan.gap,
+                          pad: plan.pad, trim: plan.trim, lead: this._lead });
   }
 
-  _schedule(pcm) {
+  _schedule(pcm, level) {
     const ctx = this._context();
     const audio = ctx.createBuffer(1, pcm.length, this.info.sample_rate);
     const out = audio.getChannelData(0);
@@ -241,15 +288,67 @@ class ShowFacePlayer extends EventTarget {
     const source = ctx.createBufferSource();
     source.buffer = audio;
     source.connect(ctx.destination);
-    // blocks follow each other without gaps; after a pause or a late block, `lead` ahead again
-    this._audioTime = Math.max(this._audioTime, ctx.currentTime + this.lead);
-    const start = this._audioTime;
-    source.start(start);
+    const now = ctx.currentTime, dur = audio.duration, s = this.stats;
+    const plan = { start: null, gap: 0, pad: 0, trim: 0 };
+    const fresh = this._audioTime === 0;          // a new mapping or after a pause: anchor anew
+    const excess = this.adaptive ? this._adapt(now, dur, fresh) : 0;
+    let at;
+    if (fresh) {
+      at = Math.max(now + this._lead, this._resumeAfter);
+      this._resumeAfter = 0;
+    } else if (!this.adaptive) {
+      // the fixed lead: blocks follow each other; one arriving less than `lead` ahead of its
+      // slot goes `lead` ahead again (a gap)
+      at = Math.max(this._audioTime, now + this._lead);
+      plan.gap = at - this._audioTime;
+    } else {
+      // where this block would play had it arrived with the least recent transit
+      const wanted = now - excess + this._lead;
+      at = this._audioTime;
+      if (at < now + SAFETY) {                     // too late to follow: sound is missing
+        // just late enough to start cleanly (the gap is heard: keep it short); the lead then
+        // grows in quiet blocks
+        at = now + 2 * SAFETY;
+        plan.gap = at - this._audioTime;
+      } else if (level < QUIET && wanted - at > 0.005) {
+        plan.pad = wanted - at;                    // grow: a silence before a quiet block
+        at = wanted;
+      } else if (level < QUIET && at - wanted > 0.005) {
+        plan.trim = Math.min(at - wanted, dur / 2);   // shrink: skip the start of a quiet block
+      }
+    }
+    if (plan.gap > 1e-6) { s.gaps += 1; s.gapMs += plan.gap * 1000; } else plan.gap = 0;
+    s.padMs += plan.pad * 1000;
+    s.trimMs += plan.trim * 1000;
+    s.lead = this._lead * 1000;
+    s.leadMax = Math.max(s.leadMax, s.lead);
+    source.start(at, plan.trim);
     this._sources.add(source);
     source.onended = () => this._sources.delete(source);
-    this._audioTime += audio.duration;
-    return start;
+    this._audioTime = at + dur - plan.trim;
+    plan.start = at - plan.trim;
+    return plan;
   }
+
+  // This block's transit excess over the least recent one (s), and the lead it calls for. The
+  // transit is measured on the AudioContext clock against the stream's own timeline (each
+  // block one block's duration after the last), so it holds the jitter only.
+  _adapt(now, dur, fresh) {
+    if (fresh || this._nominal === null) { this._nominal = now; this._transits = []; }
+    const transit = now - this._nominal;
+    this._nominal += dur;
+    const t = this._transits;
+    t.push(transit);
+    if (t.length > TRANSITS) t.shift();
+    const excess = transit - Math.min(...t);
+    this._peak = Math.max(excess, this._peak - DECAY * dur);
+    this._lead = Math.min(this.maxLead, Math.max(this.lead, 1.25 * this._peak + 0.02));
+    return excess;
+  }
+
+  // after a pause the stream stops and starts again: the next block anchors `lead` ahead
+  // (no gap), with the lead learned so far
+  _anchorAnew() { this._resumeAfter = this._audioTime; this._audioTime = 0; this._nominal = null; }
 
   // ---- presenting frames at their time -----------------------------------------------------
   _enqueue(frame) {
@@ -296,7 +395,7 @@ class ShowFacePlayer extends EventTarget {
     if (b) {
       f.clock = "audio";
       f.due = (b.start + (f.t_ms - b.t_ms) / 1000) * 1000;
-    } else if (!audio || now - f.arrived > this.lead * 1000 + 250) {
+    } else if (!audio || now - f.arrived > this._lead * 1000 + 250) {
       this._dueOnWall(f);                              // no sound to follow
     }
   }
@@ -360,6 +459,8 @@ class ShowFacePlayer extends EventTarget {
     for (const f of this._queue) if (f.bitmap) f.bitmap.close();
     this._queue = [];
     this._audioTime = 0;
+    this._nominal = null;
+    this._resumeAfter = 0;
     this._wallOrigin = null;
     this._drawnT = -Infinity;
     this._epoch += 1;

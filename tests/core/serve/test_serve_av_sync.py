@@ -31,16 +31,22 @@ PLAY = """(async (mode) => {
   await p.ready;
   if (!p.info) await p.load(STORY);
   await p.stop();
-  p.sync = mode.sync; p.sound = mode.sound; p.simulateJitter(mode.jitter, 7); p.resetStats();
-  const frames = [], starts = {}, presents = [];
-  let received = 0, paused = false, last = null, gaps = [];
+  p.sync = mode.sync; p.sound = mode.sound; p.simulateJitter(mode.jitter, mode.seed, {stallMs: mode.stall, stallEvery: 1000});
+  if (mode.adaptive !== null) p.adaptive = mode.adaptive;     // starts again from `lead`
+  p.resetStats();
+  const frames = [], starts = {}, presents = [], leads = [];
+  let received = 0, paused = false, last = null, gaps = [], pads = [];
   const onFrame = () => { received += 1; };
   const onAudio = (e) => {          // a gap: a block came too late to follow the last one
     const d = e.detail;
-    if (last !== null && d.start !== null && Math.abs(d.start - last.end) > 1e-4)
-      gaps.push([d.index, Math.round((d.start - last.end) * 1000)]);
+    // a silence put before a quiet block on purpose (adaptive lead) is kept apart
+    // (d.start is where the block's first sample maps to: a skipped start plays from start + trim)
+    if (last !== null && d.start !== null && Math.abs(d.start + d.trim - last.end) > 1e-4)
+      (d.pad > 0 ? pads : gaps).push([d.index, Math.round((d.start + d.trim - last.end) * 1000),
+                                      d.level]);
     if (d.start !== null) last = {end: d.start + d.samples / p.info.sample_rate};
     starts[d.index] = d.start;
+    leads.push(d.lead);
   };
   const onPresent = (e) => presents.push({...e.detail, block_start: starts[e.detail.index] ?? null});
   p.addEventListener("frame", onFrame); p.addEventListener("audio", onAudio);
@@ -62,9 +68,11 @@ PLAY = """(async (mode) => {
     p.removeEventListener(n, f);
   p.simulateJitter(0);
   const s = p.stats;
-  return {presents, received, paused, gaps, drawn: s.drawn, dropped: s.dropped, early: s.early,
-          mean: s.offsetMean, max: s.offsetMax, offsets: s.offsets.length, fps: p.drawnFps,
-          audioState: p.audioState, clock: p.clock};
+  return {presents, received, paused, gaps, pads, leads, drawn: s.drawn, dropped: s.dropped,
+          early: s.early, mean: s.offsetMean, max: s.offsetMax, offsets: s.offsets.length,
+          fps: p.drawnFps, audioState: p.audioState, clock: p.clock,
+          stats: {gaps: s.gaps, gapMs: s.gapMs, padMs: s.padMs, trimMs: s.trimMs, lead: s.lead,
+                  leadMax: s.leadMax}};
 })"""
 
 
@@ -76,7 +84,8 @@ def browser(tmp_path):
 
 
 def _play(browser, story: str, **mode) -> dict:
-    mode = {"sync": "clock", "sound": True, "jitter": 0, "pauseAt": 0, **mode}
+    mode = {"sync": "clock", "sound": True, "jitter": 0, "pauseAt": 0, "seed": 7, "adaptive": None, "stall": 0,
+            **mode}
     script = "(" + PLAY.replace("STORY", json.dumps(story)) + ")(" + json.dumps(mode) + ")"
     return browser.evaluate(script, timeout=120)
 
@@ -190,3 +199,52 @@ def test_seek_back_and_stop_start_a_new_mapping(server, browser, assets):
     offsets = [p["offset_ms"] for p in after]
     assert sum(o <= FRAME_MS for o in offsets) >= 0.95 * len(offsets)
     assert r["after"] == r["stopAt"]                   # nothing is drawn after stop
+
+
+QUIET = 0.004            # showface.js QUIET: silence may be put only before blocks this quiet
+# jitter larger than the 80 ms starting lead: per-message holds of 0..150 ms, and stalls of
+# 100..200 ms about once a second over 0..40 ms holds (a server or page under load)
+LATE_NETWORKS = [("jitter 0-150 ms", {"jitter": 150, "seed": 3}),
+                 ("stalls 100-200 ms", {"jitter": 40, "stall": 200, "seed": 3})]
+
+
+def _check_on_the_audio_clock(r: dict) -> None:
+    s = _summary(r)
+    assert r["clock"] == "audio" and {p["clock"] for p in r["presents"]} == {"audio"}
+    assert all(p["due_ms"] == pytest.approx(p["block_start"] * 1000, abs=1e-6) for p in r["presents"])
+    assert r["early"] == 0 and s["within"] >= 0.95
+    assert r["drawn"] + r["dropped"] == r["received"]
+    assert r["stats"]["gaps"] == len(r["gaps"])          # the page's count is the measured one
+
+
+def test_adaptive_lead_leaves_far_fewer_sound_gaps_than_the_fixed_one(server, browser, assets):
+    story = (assets / "stories" / "demo.fml").read_text(encoding="utf-8")
+    browser.open(server.url)
+    totals = {False: [0, 0.0], True: [0, 0.0]}
+    for name, net in LATE_NETWORKS:
+        for adaptive in (False, True):
+            r = _play(browser, story, adaptive=adaptive, **net)
+            st = r["stats"]
+            print(f"\n{name} seed {net['seed']} {'adaptive' if adaptive else 'fixed'}: "
+                  f"{st['gaps']} gaps {st['gapMs']:.0f} ms {[g[1] for g in r['gaps']]}, lead "
+                  f"{st['lead']:.0f} ms (max {st['leadMax']:.0f}), silence put in {st['padMs']:.0f} ms, "
+                  f"skipped {st['trimMs']:.0f} ms; {_summary(r)['within']:.0%} within a frame")
+            _check_on_the_audio_clock(r)
+            totals[adaptive][0] += st["gaps"]
+            totals[adaptive][1] += st["gapMs"]
+            if adaptive:
+                assert 80 <= st["leadMax"] <= 300 + 1e-6      # bounded by maxLead
+                assert all(level < QUIET for _i, _ms, level in r["pads"])   # silence into silence
+            else:
+                assert st["lead"] == st["leadMax"] == 80 and not r["pads"] and st["trimMs"] == 0
+    print(f"\nall: fixed lead {totals[False][0]} gaps {totals[False][1]:.0f} ms, "
+          f"adaptive {totals[True][0]} gaps {totals[True][1]:.0f} ms")
+    assert totals[False][0] >= 4                              # the fixed lead does gap here
+    assert totals[True][0] <= totals[False][0] / 3
+    # then a steady stream: the lead learned is given back slowly, without a gap
+    r = _play(browser, story)
+    _check_on_the_audio_clock(r)
+    print(f"\nsteady after: lead {1000 * r['leads'][0]:.0f} -> {1000 * r['leads'][-1]:.0f} ms, "
+          f"skipped {r['stats']['trimMs']:.0f} ms, {r['stats']['gaps']} gaps")
+    assert r["stats"]["gaps"] == 0 and r["stats"]["trimMs"] > 0
+    assert 0.08 <= r["leads"][-1] < r["leads"][0] - 0.03
