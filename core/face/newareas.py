@@ -18,6 +18,7 @@ import numpy as np
 
 from core.errors import ShowFaceError
 from core.face.features import FaceFeatures
+from core.face.mouth_interior import lip_rims
 from core.face.regions import mouth_interior
 from core.paths import ASSETS
 
@@ -253,6 +254,11 @@ class MouthSplit:
     lip_top: np.ndarray | None = None     # HighLipTop, LowLipBottom (sorted), when marked
     lip_bottom: np.ndarray | None = None
     light: float = 1.0  # the lips' light against the generic in-mouth image's (once, at the base)
+    # per x (rim_x), how far the photo's dark inside or teeth reach into each lip past its
+    # marked inner line (mouth_interior.lip_rims): a closing mouth meets beyond them
+    rim_x: np.ndarray | None = None
+    rim_upper: np.ndarray | None = None
+    rim_lower: np.ndarray | None = None
 
 
 def _sorted_line(points: np.ndarray) -> np.ndarray:
@@ -293,7 +299,11 @@ def mouth_split(image: np.ndarray, features: FaceFeatures) -> MouthSplit | None:
     outer = [_sorted_line(L[n].points) if n in L else None for n in ("HighLipTop", "LowLipBottom")]
     polygon = mouth_interior(features)
     light = _light_factor(image, polygon) if polygon is not None and image.ndim == 3 else 1.0
-    return MouthSplit(top, bottom, upper, *outer, light)
+    rims = (None, None, None)
+    if outer[0] is not None and outer[1] is not None and image.ndim == 3:
+        xs = np.linspace(lo, hi, 32)
+        rims = (xs, *lip_rims(image, top, bottom, outer[0], outer[1], xs))
+    return MouthSplit(top, bottom, upper, *outer, light, *rims)
 
 
 def split_mouth_map(split: MouthSplit, target: FaceFeatures, map_x: np.ndarray,
@@ -341,15 +351,18 @@ def split_mouth_map(split: MouthSplit, target: FaceFeatures, map_x: np.ndarray,
     # (or dark), so as the teeth are covered the lips' inner edge is taken up to _SEAM_INSET
     # px further inside each lip (none at the base's opening or wider, all when they touch)
     closing = np.clip(1 - shown / np.maximum(base_h, 1e-6), 0, 1) * (base_h > 0)
-    for line, inner, base_outer, base_inner, upper_lip in (
-            (lip_t, yt, split.lip_top, ub, True), (lip_b, yb, split.lip_bottom, lb, False)):
+    for line, inner, base_outer, base_inner, upper_lip, rim in (
+            (lip_t, yt, split.lip_top, ub, True, split.rim_upper),
+            (lip_b, yb, split.lip_bottom, lb, False, split.rim_lower)):
         if line is None:
             continue
         yo = np.interp(X, line[:, 0], line[:, 1])[None, :]
         a, b = (yo, inner) if upper_lip else (inner, yo)
         lip = (Y >= a) & (Y <= b) & (b - a > 0.5) & ~inside
         bo = np.interp(sx, base_outer[:, 0], base_outer[:, 1])
-        inset = closing * np.minimum(_SEAM_INSET, np.abs(base_inner - bo) / 3)
+        # past the photo's dark (or toothed) lip rim, at least _SEAM_INSET, at most half the lip
+        reach = _SEAM_INSET if rim is None else np.maximum(_SEAM_INSET, np.interp(sx, split.rim_x, rim))
+        inset = closing * np.minimum(reach, np.abs(base_inner - bo) / 2)
         base_inner = base_inner - inset if upper_lip else base_inner + inset
         ba, bb = (bo, base_inner) if upper_lip else (base_inner, bo)
         f = (Y - a) / np.maximum(b - a, 1e-6)
