@@ -191,6 +191,22 @@ def template_from(doc: m.Document, node: m.Node, name: str | None = None) -> Com
         ReplaceNode(doc, node, [place])])
 
 
+class SetParameter(SetAttribute):
+    """Set (None: remove) a behaviour's parameter: any text, as the parser reads it (core's
+    SetAttribute would check a parameter called begin, end or duration as a time)."""
+
+    def __init__(self, doc: m.Document, behaviour: m.Behaviour, name: str, value: str | None):
+        if name in m.Behaviour.ATTRS or not re.fullmatch(r"[A-Za-z_][\w\-]*", name or ""):
+            raise ShowFaceError(f"{name!r} is not a parameter name", hint="letters, digits, _ or -")
+        self.doc, self.node, self.name, self.value = doc, behaviour, name, value
+        self.old = self._get()
+        self.label = f"set {name} on <behaviour>" if value is not None else f"remove {name}"
+
+
+def set_parameter(doc: m.Document, behaviour: m.Behaviour, name: str, value: str | None) -> Command:
+    return SetParameter(doc, behaviour, name, value)
+
+
 def make_parameter(doc: m.Document, node: m.Node, attr: str, param: str) -> Command:
     """Turn `attr` of a template part into `{param}`: every behaviour recalling the template is
     given `param` with the value the part had (so each plays as before and can then differ).
@@ -210,7 +226,7 @@ def make_parameter(doc: m.Document, node: m.Node, attr: str, param: str) -> Comm
     holder = "{" + param + "}"
     commands: list[Command] = [SetTalkText(doc, node, holder) if attr == "text"
                                else SetAttribute(doc, node, attr, holder)]
-    commands += [SetAttribute(doc, b, param, value) for b in uses(doc, template.name)]
+    commands += [SetParameter(doc, b, param, value) for b in uses(doc, template.name)]
     return Batch(f"make {attr} a parameter {param!r} of template {template.name!r}", commands)
 
 

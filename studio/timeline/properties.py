@@ -11,7 +11,7 @@ from PySide6.QtWidgets import (QComboBox, QFormLayout, QFrame, QLabel, QLineEdit
                                QSizePolicy, QVBoxLayout, QWidget)
 
 from core.authoring.layout import Block, Group, Section
-from core.authoring.template_edits import in_step, rename_template
+from core.authoring.template_edits import in_step, rename_template, set_parameter
 from core.errors import ShowFaceError
 from core.fml import model as m
 from core.fml import values as v
@@ -194,6 +194,8 @@ class PropertiesPanel(QWidget):
                     return False
             elif name == "text":
                 command = SetTalkText(self.session.doc, node, text)
+            elif isinstance(node, m.Behaviour) and name not in node.ATTRS:
+                command = set_parameter(self.session.doc, node, name, text or None)
             else:
                 command = SetAttribute(self.session.doc, node, name, text or None)
             # in a template: its behaviours get the parameters it now uses, and no others

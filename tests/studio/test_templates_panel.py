@@ -189,3 +189,18 @@ def test_double_click_a_block_from_a_behaviour_edits_its_template(qtbot, panels,
     tl.scene.flush()
     assert any(b.label == "Good day, everyone!" for b in session.layout().blocks)
     _in_step(panels)
+
+
+def test_a_behaviours_parameter_called_end_takes_any_text(qtbot, panels, window):
+    """`end` of a behaviour is a parameter, not a time: Properties sets it to a sentence."""
+    session, props = panels.session, panels.properties
+    session.set_document(parse('<fml><model><template name="bye"><par><talk>{end}</talk></par>'
+                               '</template></model><story><act><behaviour name="bye" end="Bye"/>'
+                               '</act></story></fml>'))
+    group = next(g for g in session.layout().groups if isinstance(g.node, m.Behaviour))
+    session.select(group)
+    assert props.set_value("end", "See you soon")
+    assert group.node.params == {"end": "See you soon"}
+    _in_step(panels)
+    window.undo_stack.undo()
+    assert group.node.params == {"end": "Bye"}

@@ -147,3 +147,30 @@ def test_a_block_from_a_behaviour_leads_to_its_template_part(demo):
     assert te.part_at(demo, smile.path)[1] is template.children[0].children[1]
     own = next(b for b in lay.blocks if "ShowFace" in b.label)
     assert te.part_at(demo, own.path) is None
+
+
+PARAM_STORY = """<fml><model><template name="greet"><par><talk>Hello</talk>
+<hdmv type="yaw" val="10" duration="400"/></par></template></model>
+<story><act><behaviour name="greet"/><behaviour name="greet"/></act></story></fml>"""
+
+
+@pytest.mark.parametrize("param", ["begin", "end", "duration"])
+def test_a_parameter_named_like_a_time_attribute_holds_any_text(param):
+    """A behaviour's attributes other than name and ev_val are parameters (the parser reads
+    `<behaviour name="greet" end="Bye"/>` so): the value is not checked as a time."""
+    from core.fml import dumps, parse
+    doc = parse(PARAM_STORY)
+    before = dumps(doc)
+    talk = doc.model.templates["greet"].children[0].children[0]
+    command = te.make_parameter(doc, talk, "text", param)
+    command.do()
+    assert talk.text == "{" + param + "}"
+    assert [b.params for b in te.uses(doc, "greet")] == [{param: "Hello"}] * 2
+    assert parse(dumps(doc)) == doc
+    use = te.uses(doc, "greet")[1]
+    edit = te.set_parameter(doc, use, param, "Good morning")
+    edit.do()
+    assert use.params[param] == "Good morning" and parse(dumps(doc)) == doc
+    edit.undo()
+    command.undo()
+    assert dumps(doc) == before
