@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 from core.authoring.spans import container_spans
 from core.fml import model as m
 from core.fml import resolve
-from core.fml.edits import find, path_of
+from core.fml.edits import find
 from core.fml.resolver import child_paths
 
 TRACKS = ("speech", "expression", "head", "fap")
@@ -113,35 +113,95 @@ def label_of(node: m.Node) -> str:
 
 
 def _branches(doc: m.Document) -> list[tuple[m.Excl, str, m.Node, str]]:
-    """(excl, excl path, branch node, branch path) for every excl in the story."""
+    """(excl, excl path, branch node, branch path) for every excl in the story (one walk down
+    with the paths: asking each excl for its parents is quadratic in a long story)."""
     out = []
-    for node in doc.walk():
-        if isinstance(node, m.Excl) and _in_story(doc, node):
-            path = path_of(doc, node)
-            for child, cpath in child_paths(node.children, path):
-                if child.ev_val is not None:
-                    out.append((node, path, child, cpath))
+
+    def visit(node: m.Node, path: str) -> None:
+        pairs = child_paths(getattr(node, "children", None) or [], path)
+        if isinstance(node, m.Excl):
+            out.extend((node, path, child, cpath) for child, cpath in pairs
+                       if child.ev_val is not None)
+        for child, cpath in pairs:
+            visit(child, cpath)
+
+    visit(doc.story, "/fml/story")
     return out
 
 
-def _in_story(doc: m.Document, node: m.Node) -> bool:
-    parent = doc.parent_of(node)
-    while parent is not None and not isinstance(parent, m.Document):
-        if isinstance(parent, m.Template):
-            return False
-        if parent is doc.story:
-            return True
-        parent = doc.parent_of(parent)
-    return False
+def _nodes_by_path(doc: m.Document) -> dict[str, m.Node]:
+    """Every story node by its path (one walk; find() per move is quadratic in a long story)."""
+    out: dict[str, m.Node] = {}
+    stack = [(doc.story, "/fml/story")]
+    while stack:
+        node, path = stack.pop()
+        out[path] = node
+        stack.extend(child_paths(getattr(node, "children", None) or [], path))
+    return out
+
+
+def _node_at(doc: m.Document, by_path: dict, path: str, fallback: m.Node) -> m.Node:
+    """What find(doc, path) gives (a path inside a behaviour's template: the behaviour), else
+    `fallback`."""
+    node = by_path.get(path)
+    if node is not None:
+        return node
+    for prefix in _prefixes(path):
+        if isinstance(by_path.get(prefix), m.Behaviour):
+            return by_path[prefix]
+    try:
+        return find(doc, path)
+    except Exception:  # noqa: BLE001
+        return fallback
 
 
 def _under(path: str, prefix: str) -> bool:
     return path == prefix or path.startswith(prefix + "/")
 
 
-def _innermost(path: str, branch_paths: list[str]) -> str | None:
-    hits = [p for p in branch_paths if _under(path, p)]
-    return max(hits, key=len) if hits else None
+def _prefixes(path: str):
+    """path, then each of its ancestors' paths (longest first)."""
+    yield path
+    k = path.rfind("/")
+    while k > 0:
+        yield path[:k]
+        k = path.rfind("/", 0, k)
+
+
+def _innermost(path: str, branch_paths) -> str | None:
+    """The deepest branch `path` is in (or is); a set of branch paths is looked up by prefix."""
+    if not isinstance(branch_paths, (set, frozenset)):
+        branch_paths = set(branch_paths)
+    return next((p for p in _prefixes(path) if p in branch_paths), None)
+
+
+@dataclass
+class _Alternative:
+    """The story resolved with one branch's value chosen, indexed by branch (made once for all
+    the excls that this choice of events lays out)."""
+    firsts: dict          # branch path -> {move path: [its moves]}, innermost branch only
+    span_end: dict        # container path -> end of its first span
+    spans_under: dict     # branch path -> the container spans inside it (at any depth)
+
+    @classmethod
+    def of(cls, doc, events, timing, branch_set) -> "_Alternative | None":
+        try:
+            other = resolve(doc, events=events, timing=timing)
+            other_spans = container_spans(doc, events, timing)
+        except Exception:  # noqa: BLE001 - a branch that cannot be laid out is drawn empty
+            return None
+        firsts: dict = {}
+        for mv in other.moves:
+            inner = _innermost(mv.path, branch_set)
+            if inner is not None:
+                firsts.setdefault(inner, {}).setdefault(mv.path, []).append(mv)
+        span_end, spans_under = {}, {}
+        for sp in other_spans:
+            span_end.setdefault(sp.path, sp.end_ms)
+            for p in _prefixes(sp.path):
+                if p in branch_set:
+                    spans_under.setdefault(p, []).append(sp)
+        return cls(firsts, span_end, spans_under)
 
 
 NO_CHOICE = "\u2205"   # an event value no branch has: the excl waits again after the shown round
@@ -177,31 +237,30 @@ def layout(doc: m.Document, events=None, timing=None) -> Layout:
     branches = _branches(doc)
     branch_paths = [bp for _e, _ep, _c, bp in branches]
     real_paths = {mv.path for mv in real.moves}
-    moves = [(mv, _innermost(mv.path, branch_paths) or MAIN) for mv in timeline.moves]
+    branch_set = set(branch_paths)
+    moves = [(mv, _innermost(mv.path, branch_set) or MAIN) for mv in timeline.moves]
     spans = container_spans(doc, shown_events, timing)
     shown_lanes = {lane for _mv, lane in moves}
+    taken_under = {p for mv in real.moves for p in _prefixes(mv.path)}
+    alternatives: dict[tuple, _Alternative | None] = {}
     lanes: list[Lane] = []
     for excl, epath, child, bpath in branches:
         if _under(bpath, "/fml/story") and bpath not in shown_lanes:   # a branch not taken
             alt = [e for e in shown_events if e[0] != excl.ev_name] + [(excl.ev_name, child.ev_val, 0.0)]
-            try:
-                other = resolve(doc, events=alt, timing=timing)
-                other_spans = container_spans(doc, alt, timing)
-            except Exception:  # noqa: BLE001 - a branch that cannot be laid out is drawn empty
-                other, other_spans = None, []
+            key = tuple(alt)
+            if key not in alternatives:   # excls on the same event share one resolution
+                alternatives[key] = _Alternative.of(doc, alt, timing, branch_set)
+            other = alternatives[key]
             if other is not None:
-                firsts = {}
-                for mv in other.moves:
-                    if _innermost(mv.path, branch_paths) == bpath:
-                        firsts.setdefault(mv.path, []).append(mv)
+                firsts = other.firsts.get(bpath, {})
                 first_round = min((ms[0].start_ms for ms in firsts.values()), default=0.0)
-                end_round = next((sp.end_ms for sp in other_spans if sp.path == bpath),
-                                 min((ms[0].end_ms for ms in firsts.values()), default=0.0))
+                end_round = other.span_end.get(bpath, min((ms[0].end_ms for ms in firsts.values()),
+                                                          default=0.0))
                 moves += [(mv, bpath) for ms in firsts.values() for mv in ms
                           if mv.start_ms < end_round or mv is ms[0]]
-                spans += [sp for sp in other_spans if _under(sp.path, bpath)
-                          and sp.start_ms >= first_round and sp.start_ms < end_round]
-        taken = any(_under(p, bpath) for p in real_paths)
+                spans += [sp for sp in other.spans_under.get(bpath, ())
+                          if sp.start_ms >= first_round and sp.start_ms < end_round]
+        taken = bpath in taken_under
         state = "taken" if taken else "not taken"
         if waiting and not taken and waiting["event"] == excl.ev_name:
             state = "waiting"
@@ -209,24 +268,22 @@ def layout(doc: m.Document, events=None, timing=None) -> Layout:
                           child.ev_val, state, child))
 
     blocks, seen = [], {}
+    by_path = _nodes_by_path(doc)
     for mv, lane in sorted(moves, key=lambda x: x[0].start_ms):
         it = seen.get((mv.path, lane), 0)
         seen[(mv.path, lane)] = it + 1
-        try:
-            node = find(doc, mv.path)
-        except Exception:  # noqa: BLE001
-            node = mv.node
+        node = _node_at(doc, by_path, mv.path, mv.node)
         own = isinstance(node, m.Move) and node.TAG == mv.kind
         label = label_of(mv.node if mv.node is not None and not own else node)
         blocks.append(Block(f"{mv.path}#{it}", mv.kind, TRACK_OF[mv.kind], lane, mv.start_ms,
                             mv.end_ms, label, mv.path, node, it, own))
 
     duration = timeline.duration_ms
-    groups, sections = _groups(spans, branch_paths, duration)
+    groups, sections = _groups(spans, branch_set, duration)
     return Layout(blocks, groups, sections, lanes, duration, real.fps, real.pending, real.duration_ms)
 
 
-def _groups(spans, branch_paths, duration):
+def _groups(spans, branch_set, duration):
     groups, sections, seen = [], [], set()
     for span in spans:
         # what comes after a decision still waiting starts (and ends) where the story waits
@@ -240,7 +297,7 @@ def _groups(spans, branch_paths, duration):
         if _inside_behaviour(span.path) or (span.path, span.start_ms) in seen:
             continue
         seen.add((span.path, span.start_ms))
-        lane = _innermost(span.path, branch_paths) or MAIN
+        lane = _innermost(span.path, branch_set) or MAIN
         depth = span.path.count("/") - 4
         node = span.node
         label = node.TAG
