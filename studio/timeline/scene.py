@@ -21,7 +21,7 @@ from studio.timeline.geometry import HEADER_W, RULER_H, VISEME_H, GROUP_ROW, Geo
 from studio.timeline.items import BlockItem, GroupItem, _passive
 from studio.timeline.ruler import draw_ruler
 from studio.timeline.rows import draw_rows
-from studio.timeline.waveform import viseme_spans, waveform_path
+from studio.timeline.waveform import track_peak, viseme_spans, waveform_path
 
 SNAP_PX = 8.0
 
@@ -80,6 +80,7 @@ class TimelineScene(QGraphicsScene):
         for group in lay.groups:
             self._add_group(group)
         track = self._speech_track()
+        self._peak = track_peak(track.audio) if track is not None else None
         for block in lay.blocks:
             self._add_block(block, track)
         self.playhead = QGraphicsLineItem(0, 0, 0, g.height)
@@ -138,7 +139,7 @@ class TimelineScene(QGraphicsScene):
 
     def _draw_speech(self, item, block, track, x0, top, w, h) -> None:
         path = waveform_path(track.audio, track.sample_rate, block.start_ms, block.end_ms, x0, w,
-                             top + h / 2 + 5, h / 2 - 7)
+                             top + h / 2 + 5, h / 2 - 7, self._peak)
         wave = _passive(self.addPath(path, QPen(QColor(255, 255, 255, 170), 1)))
         wave.setParentItem(item)
         y = top + h + 2

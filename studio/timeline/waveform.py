@@ -7,9 +7,16 @@ import pyqtgraph as pg
 from PySide6.QtGui import QPainterPath
 
 
+def track_peak(audio: np.ndarray) -> float:
+    """The loudest sample of the whole track (every block's waveform is scaled to it)."""
+    return max(float(np.abs(audio).max()), 1e-6) if len(audio) else 1e-6
+
+
 def waveform_path(audio: np.ndarray, sample_rate: int, start_ms: float, end_ms: float,
-                  x0: float, width: float, mid_y: float, half_h: float) -> QPainterPath:
-    """Vertical min-max strokes, one per pixel column, of audio[start:end] in the box."""
+                  x0: float, width: float, mid_y: float, half_h: float,
+                  peak: float | None = None) -> QPainterPath:
+    """Vertical min-max strokes, one per pixel column, of audio[start:end] in the box; `peak`
+    (track_peak of the audio) once per track, not per block: the track is the whole story's."""
     a = max(0, int(start_ms * sample_rate / 1000.0))
     b = min(len(audio), int(end_ms * sample_rate / 1000.0))
     cols = max(1, int(width))
@@ -17,7 +24,7 @@ def waveform_path(audio: np.ndarray, sample_rate: int, start_ms: float, end_ms: 
         return QPainterPath()
     piece = audio[a:a + (b - a) // cols * cols].reshape(cols, -1)
     lo, hi = piece.min(axis=1), piece.max(axis=1)
-    peak = max(float(np.abs(audio).max()), 1e-6)
+    peak = track_peak(audio) if peak is None else peak
     xs = x0 + np.arange(cols, dtype=float)
     x = np.repeat(xs, 2)
     y = np.empty(2 * cols)
