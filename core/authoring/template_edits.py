@@ -74,8 +74,8 @@ def rename_template(doc: m.Document, template: m.Template, name: str) -> Command
     name = check_name(doc, name, template)
     if name == template.name:
         return None
-    commands: list[Command] = [SetAttribute(doc, b, "name", name) for b in uses(doc, template.name)]
-    commands.insert(0, SetAttribute(doc, template, "name", name))
+    commands: list[Command] = [SetName(doc, b, name) for b in uses(doc, template.name)]
+    commands.insert(0, SetName(doc, template, name))
     return Batch(f"rename template {template.name!r} to {name!r}", commands)
 
 
@@ -189,6 +189,16 @@ def template_from(doc: m.Document, node: m.Node, name: str | None = None) -> Com
     return Batch(f"make template {name!r}", [
         AddNode(doc, doc.model, template, None if last is None else last + 1),
         ReplaceNode(doc, node, [place])])
+
+
+class SetName(SetAttribute):
+    """A template's or behaviour's name set to one check_name accepted (SetAttribute would ask
+    each node for its parents again: quadratic over a long story's behaviours)."""
+
+    def __init__(self, doc: m.Document, node: m.Template | m.Behaviour, name: str):
+        self.doc, self.node, self.name, self.value = doc, node, "name", name
+        self.old = node.name
+        self.label = f"set name on <{node.TAG}>"
 
 
 class SetParameter(SetAttribute):

@@ -174,3 +174,21 @@ def test_a_parameter_named_like_a_time_attribute_holds_any_text(param):
     edit.undo()
     command.undo()
     assert dumps(doc) == before
+
+
+def test_renaming_a_template_recalled_many_times_asks_no_parents(monkeypatch):
+    """Each behaviour's new name is the template's, checked once: asking every behaviour for
+    its parents (to know whether it is in a template) made a long story's rename quadratic."""
+    from core.bench.fml import generated_story
+    doc = parse(generated_story(350))                    # 50 behaviours recall "nod"
+    before = dumps(doc)
+    calls = []
+    real = m.Document.parent_of
+    monkeypatch.setattr(m.Document, "parent_of", lambda self, n: calls.append(1) or real(self, n))
+    command = te.rename_template(doc, doc.model.templates["nod"], "nod_again")
+    assert len(calls) <= 2
+    command.do()
+    assert len(te.uses(doc, "nod_again")) == 50 and not te.uses(doc, "nod")
+    assert parse(dumps(doc)) == doc
+    command.undo()
+    assert dumps(doc) == before
