@@ -11,8 +11,9 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from PySide6.QtWidgets import (QComboBox, QFormLayout, QGroupBox, QHBoxLayout, QLabel, QLineEdit,
-                               QPushButton, QSpinBox, QVBoxLayout, QWidget)
+from PySide6.QtCore import QSize
+from PySide6.QtWidgets import (QComboBox, QFormLayout, QGroupBox, QHBoxLayout, QLabel, QLayout,
+                               QLineEdit, QPushButton, QSpinBox, QVBoxLayout, QWidget)
 
 from core.errors import ShowFaceError
 from core.project.characters import (SetCharacterVoice, character_path, character_voice,
@@ -47,7 +48,6 @@ class VoicePanel(QWidget):
         self.last_utterance = None      # what "Say" last spoke (tests and the notice read it)
         self.character = QComboBox()
         self.current = QLabel()
-        self.current.setWordWrap(True)
 
         self.espeak_voice = QComboBox()
         self.variant = QComboBox()
@@ -84,7 +84,6 @@ class VoicePanel(QWidget):
         self.say_espeak = QPushButton("Say (eSpeak)")
         self.say_character = QPushButton("Say (character)")
         self.note = QLabel()
-        self.note.setWordWrap(True)
         say_box = QGroupBox("Audition")
         sl = QVBoxLayout(say_box)
         sl.addWidget(self.sentence)
@@ -98,6 +97,9 @@ class VoicePanel(QWidget):
         self.story_button.setToolTip("the timeline, the preview and the export use this "
                                      "character's photo, FTFs and voice")
         layout = QVBoxLayout(self)
+        # the dock may be shorter than the panel (its foot is cut off) rather than squeeze the
+        # timeline under it (a QScrollArea here made the editor's view resize without end)
+        layout.setSizeConstraint(QLayout.SizeConstraint.SetNoConstraint)
         top = QFormLayout()
         top.addRow("Character:", self.character)
         top.addRow("Speaks with:", self.current)
@@ -118,6 +120,12 @@ class VoicePanel(QWidget):
         self._espeak_filled = False
         window.project_changed.connect(self._project_changed)
         self._project_changed(window.project)
+
+    def minimumSizeHint(self) -> QSize:
+        return QSize(super().minimumSizeHint().width(), 120)
+
+    def sizeHint(self) -> QSize:
+        return QSize(super().sizeHint().width(), 240)
 
     # ---- the project ---------------------------------------------------------------------------
     @property
@@ -320,13 +328,9 @@ class VoicePanel(QWidget):
 def install_voice_panel(window):
     """The Voice dock in the main window (called from MainWindow.__init__)."""
     from PySide6.QtCore import Qt
-    from PySide6.QtWidgets import QScrollArea
     panel = VoicePanel(window)
     window.voice_panel = panel
-    scroll = QScrollArea()          # the panel's height must not squeeze the timeline below
-    scroll.setWidget(panel)
-    scroll.setWidgetResizable(True)
-    window.voice_dock = window.add_dock(scroll, "Voice", Qt.DockWidgetArea.LeftDockWidgetArea)
+    window.voice_dock = window.add_dock(panel, "Voice", Qt.DockWidgetArea.LeftDockWidgetArea)
     window.tabifyDockWidget(window.images_dock, window.voice_dock)
     window.images_dock.raise_()
     return panel

@@ -124,3 +124,14 @@ def test_espeak_voice_and_variant(window, with_character):
     assert not panel.set_voice("espeak:en-gb+nosuch")
     assert "nosuch" in window.messages[-1]
     assert _voice_field(with_character) == "espeak:en-gb+f3"
+
+
+def test_cancelled_build_changes_nothing(window, with_character, grid, tmp_path, qtbot):
+    panel = window.voice_panel
+    folder = _recordings(grid, tmp_path / "rec", 3)
+    assert panel.build_from(folder) is not None
+    window.progress.cancel_button.click()                   # the status bar's cancel
+    qtbot.waitUntil(lambda: not window.runner.busy, timeout=60_000)
+    assert _voice_field(with_character) == "espeak:en-us"
+    assert not (with_character / "voices").exists()
+    assert window.undo_stack.count() == 1
