@@ -19,6 +19,9 @@ from core.speech.blocks import frame_rate
 from core.speech.lipsync import viseme_track
 from core.speech.types import Phoneme, Utterance
 
+# silent frames kept before each talk's track: more than a fade reaches, and two to spare
+_LEAD_FRAMES = 6
+
 
 @dataclass
 class PlacedTalk:
@@ -101,16 +104,20 @@ class SpeechTrack:
         n = math.ceil(Fraction(len(self.audio) * num, self.sample_rate * den)) + 1
         table: list[dict[str, float]] = [{} for _ in range(n)]
         for talk in self.talks:
-            # the talk's phonemes on the story's clock, silence before it
-            phs = [Phoneme("_", 0.0, talk.start_ms)] if talk.start_ms > 0 else []
-            phs += [Phoneme(sym, a, b) for sym, a, b in talk.phonemes]
-            track = viseme_track(phs, talk.end_ms, self.rate, n_frames=min(
-                n, int(np.ceil(frames_in_ms(talk.end_ms, self.rate)))))
+            # each talk's track starts a few frames before it (a whole number of frames, so the
+            # rounding of eq. 6.4-6.5 and the fades land where a track from frame 0 puts them)
+            # instead of at frame 0: building it from 0 made the table talks x story frames
             first = int(frames_in_ms(talk.start_ms, self.rate))
-            for k in range(first, track.n_frames):
+            f0 = max(0, first - _LEAD_FRAMES)
+            t0 = float(Fraction(1000 * f0) / self.rate)
+            phs = [Phoneme("_", 0.0, talk.start_ms - t0)] if talk.start_ms > t0 else []
+            phs += [Phoneme(sym, a - t0, b - t0) for sym, a, b in talk.phonemes]
+            end = min(n, int(np.ceil(frames_in_ms(talk.end_ms, self.rate))))
+            track = viseme_track(phs, talk.end_ms - t0, self.rate, n_frames=max(end - f0, 0))
+            for k in range(first - f0, track.n_frames):
                 for name, w in track.frame(k).items():
                     if name != "NULL":
-                        table[k][name] = min(1.0, table[k].get(name, 0.0) + w)
+                        table[k + f0][name] = min(1.0, table[k + f0].get(name, 0.0) + w)
         return table
 
     def visemes_at(self, t_ms: float) -> dict[str, float]:
