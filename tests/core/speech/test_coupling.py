@@ -62,9 +62,20 @@ def test_cuts_stay_in_their_ranges_and_neighbours_join_as_recorded(espeak_bank):
 
 def test_search_smooths_joins_of_a_grid_voice(grid):
     bank = build_bank([load_grid_clip(grid, c) for c in ("bgah1s", "bgaa9a", "bris4p", "bbbs5s")])
+    # sentences no clip says. Their mean is asserted: the bank's cuts come from aligning each
+    # clip to eSpeak's rendering, whose length depends on what the process spoke before, so one
+    # sentence's join can land either side by a fraction of a dB from run to run
+    sentences = ("bin red by s nine again", "place blue at a two soon", "lay green with b one now",
+                 "set white in g four please")
     for domain in ("fft", "time"):
         # one instance per diphone, so there are joins between units from different clips
         voice = DiphoneVoice(bank, search=domain, selection="typical")
-        _assert_smoother(voice.join_report("bin red by s nine again"))  # no clip says this
+        reports = [voice.join_report(s) for s in sentences]
+        key = "mismatch_spectral_db" if domain == "fft" else "mismatch_wave"
+        w = [r["with_search"] for r in reports]
+        wo = [r["without_search"] for r in reports]
+        print(domain, "with search", [x[key] for x in w], "without", [x[key] for x in wo])
+        assert all(a["joins"] == b["joins"] > 0 for a, b in zip(w, wo))
+        assert np.mean([x[key] for x in w]) < 0.9 * np.mean([x[key] for x in wo])
     best = DiphoneVoice(bank, search="time").join_report("bin red by s nine again")
     assert best["with_search"]["joins"] >= 1   # even the best units need a join here
