@@ -11,9 +11,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from PySide6.QtCore import QSize
-from PySide6.QtWidgets import (QComboBox, QFormLayout, QGroupBox, QHBoxLayout, QLabel, QLayout,
-                               QLineEdit, QPushButton, QSpinBox, QVBoxLayout, QWidget)
+from PySide6.QtWidgets import (QComboBox, QFormLayout, QHBoxLayout, QLabel, QLineEdit,
+                               QPushButton, QSpinBox, QTabWidget, QVBoxLayout, QWidget)
 
 from core.errors import ShowFaceError
 from core.project.characters import (SetCharacterVoice, character_path, character_voice,
@@ -59,12 +58,10 @@ class VoicePanel(QWidget):
         self.pitch.setRange(0, 99)
         self.pitch.setValue(50)
         self.use_espeak = QPushButton("Use eSpeak voice")
-        espeak_box = QGroupBox("eSpeak NG")
+        espeak_box = QWidget()
         form = QFormLayout(espeak_box)
         form.addRow("Voice:", self.espeak_voice)
         form.addRow("Variant:", self.variant)
-        form.addRow("Rate (Say):", self.rate)
-        form.addRow("Pitch (Say):", self.pitch)
         form.addRow(self.use_espeak)
 
         self.personal = QComboBox()
@@ -72,7 +69,7 @@ class VoicePanel(QWidget):
         self.build_button = QPushButton("Build from recordings…")
         self.build_button.setToolTip("a folder of NAME.wav recordings of the person, each with "
                                      "NAME.txt holding the words spoken")
-        personal_box = QGroupBox("Personalized (the person's own voice)")
+        personal_box = QWidget()
         pl = QVBoxLayout(personal_box)
         pl.addWidget(self.personal)
         row = QHBoxLayout()
@@ -84,9 +81,15 @@ class VoicePanel(QWidget):
         self.say_espeak = QPushButton("Say (eSpeak)")
         self.say_character = QPushButton("Say (character)")
         self.note = QLabel()
-        say_box = QGroupBox("Audition")
+        say_box = QWidget()
         sl = QVBoxLayout(say_box)
         sl.addWidget(self.sentence)
+        row = QHBoxLayout()
+        row.addWidget(QLabel("Rate"))
+        row.addWidget(self.rate)
+        row.addWidget(QLabel("Pitch"))
+        row.addWidget(self.pitch)
+        sl.addLayout(row)
         row = QHBoxLayout()
         row.addWidget(self.say_character)
         row.addWidget(self.say_espeak)
@@ -97,16 +100,20 @@ class VoicePanel(QWidget):
         self.story_button.setToolTip("the timeline, the preview and the export use this "
                                      "character's photo, FTFs and voice")
         layout = QVBoxLayout(self)
-        # the dock may be shorter than the panel (its foot is cut off) rather than squeeze the
-        # timeline under it (a QScrollArea here made the editor's view resize without end)
-        layout.setSizeConstraint(QLayout.SizeConstraint.SetNoConstraint)
+        # the three ways to set or hear the voice as tabs: the panel stays about eight rows tall,
+        # so it fits its dock without squeezing its boxes (a QScrollArea here made the feature
+        # editor's view resize without end)
+        self.tabs = QTabWidget()
+        self.tabs.addTab(espeak_box, "eSpeak NG")
+        self.tabs.addTab(personal_box, "Personalized")
+        self.tabs.setTabToolTip(1, "the person's own voice, built from recordings")
+        self.tabs.addTab(say_box, "Audition")
         top = QFormLayout()
         top.addRow("Character:", self.character)
         top.addRow("Speaks with:", self.current)
         layout.addLayout(top)
         layout.addWidget(self.story_button)
-        for w in (espeak_box, personal_box, say_box):
-            layout.addWidget(w)
+        layout.addWidget(self.tabs)
         layout.addStretch(1)
 
         self.character.currentIndexChanged.connect(self.show_character)
@@ -120,12 +127,6 @@ class VoicePanel(QWidget):
         self._espeak_filled = False
         window.project_changed.connect(self._project_changed)
         self._project_changed(window.project)
-
-    def minimumSizeHint(self) -> QSize:
-        return QSize(super().minimumSizeHint().width(), 120)
-
-    def sizeHint(self) -> QSize:
-        return QSize(super().sizeHint().width(), 240)
 
     # ---- the project ---------------------------------------------------------------------------
     @property
