@@ -10,7 +10,6 @@ ImageMagick's `import`. Story docks (studio part 2) are hidden to leave the phot
 """
 from __future__ import annotations
 
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
@@ -22,6 +21,7 @@ from core.project import store
 from core.project.demo import make_demo_project
 from core.project.learning import learn_jobs, learning_jobs
 from core.project.photos import import_photo
+from studio.screenshot_session import capture, open_window, run_steps
 
 
 def build_project(folder: Path):
@@ -42,27 +42,19 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     out = Path(argv[0] if argv else "docs/screenshots").resolve()
     out.mkdir(parents=True, exist_ok=True)
-    from PySide6.QtCore import QEvent, QPointF, QSettings, Qt, QTimer  # noqa: PLC0415
+    from PySide6.QtCore import QEvent, QPointF, Qt  # noqa: PLC0415
     from PySide6.QtGui import QMouseEvent  # noqa: PLC0415
     from PySide6.QtWidgets import QApplication, QDockWidget  # noqa: PLC0415
 
-    from studio.main_window import MainWindow  # noqa: PLC0415
-
     work = Path(tempfile.mkdtemp(prefix="showface-shots-"))
     build_project(work / "project")
-    app = QApplication(sys.argv[:1])
-    win = MainWindow(QSettings(str(work / "settings.ini"), QSettings.Format.IniFormat))
-    win.move(0, 0)
-    win.resize(1600, 1000)
-    win.show()
-    win.open_project(work / "project")
+    app, win = open_window(work / "project", work / "settings.ini", (1600, 1000))
     for dock in win.findChildren(QDockWidget):
         if dock not in (win.images_dock, win.undo_dock):
             dock.hide()
 
     def shot(name: str) -> None:
-        app.processEvents()
-        subprocess.run(["import", "-window", "root", str(out / name)], check=True)
+        capture(app, out / name)
 
     def click(view, x: float, y: float) -> None:
         at = QPointF(view.mapFromScene(QPointF(x, y)))
@@ -118,22 +110,8 @@ def main(argv: list[str] | None = None) -> int:
         t.result_view.zoom(2.2)
         t.result_view.centerOn(*win.project.image("demo-base").features.lines["Head"].points.mean(axis=0))
 
-    def finish() -> None:
-        shot("ftf_tester_mix.png")
-        win.ask_unsaved = lambda: "discard"
-        win.close()
-        app.quit()
-
-    steps = [editor, regions, tester, mix, finish]
-
-    def run(k: int) -> None:  # one after the other, each with time to draw
-        steps[k]()
-        if k + 1 < len(steps):
-            QTimer.singleShot(1200, lambda: run(k + 1))
-    QTimer.singleShot(2500, lambda: run(0))
-    app.exec()
-    print(f"screenshots in {out}")
-    return 0
+    return run_steps(app, win, [editor, regions, tester, mix,
+                                lambda: shot("ftf_tester_mix.png")], out, 1200)
 
 
 if __name__ == "__main__":

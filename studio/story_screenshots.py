@@ -12,37 +12,26 @@ branch it takes (preview.png), then opens the Templates dock on the demo's greet
 """
 from __future__ import annotations
 
-import subprocess
 import sys
 import tempfile
 from pathlib import Path
 
 from core.project.demo import make_demo_project
+from studio.screenshot_session import capture, open_window, run_steps
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     out = Path(argv[0] if argv else "docs/screenshots").resolve()
     out.mkdir(parents=True, exist_ok=True)
-    from PySide6.QtCore import QSettings, QTimer  # noqa: PLC0415
-    from PySide6.QtWidgets import QApplication  # noqa: PLC0415
-
-    from studio.main_window import MainWindow  # noqa: PLC0415
-
     work = Path(tempfile.mkdtemp(prefix="showface-story-shots-"))
     make_demo_project(work / "project")
-    app = QApplication(sys.argv[:1])
-    win = MainWindow(QSettings(str(work / "settings.ini"), QSettings.Format.IniFormat))
-    win.move(0, 0)
-    win.resize(app.primaryScreen().size())     # Xvfb has no window manager to maximise it
-    win.show()
-    win.open_project(work / "project")
+    app, win = open_window(work / "project", work / "settings.ini")
     panels = win.story
     session = panels.session
 
     def shot(name: str) -> None:
-        app.processEvents()
-        subprocess.run(["import", "-window", "root", str(out / name)], check=True)
+        capture(app, out / name)
 
     def select_talk() -> None:
         panels.timeline.fit()
@@ -73,22 +62,8 @@ def main(argv: list[str] | None = None) -> int:
         if top is not None and top.childCount():
             panels.templates.tree.setCurrentItem(top.child(0))
 
-    def finish() -> None:
-        shot("templates.png")
-        win.ask_unsaved = lambda: "discard"
-        win.close()
-        app.quit()
-
-    steps = [select_talk, xml, branch, templates, finish]
-
-    def run(k: int) -> None:  # one after the other, each with time to draw
-        steps[k]()
-        if k + 1 < len(steps):
-            QTimer.singleShot(1500, lambda: run(k + 1))
-    QTimer.singleShot(2500, lambda: run(0))
-    app.exec()
-    print(f"screenshots in {out}")
-    return 0
+    return run_steps(app, win, [select_talk, xml, branch, templates,
+                                lambda: shot("templates.png")], out, 1500)
 
 
 if __name__ == "__main__":
