@@ -13,6 +13,23 @@ def demo():
 
 
 @pytest.fixture(scope="session")
+def with_profile(tmp_path_factory, assets):
+    """The demo with a 'profile' photo: a brightened copy of the base, to see which one shows."""
+    import json
+    import shutil
+
+    import cv2
+    folder = tmp_path_factory.mktemp("profile") / "two"
+    shutil.copytree(assets / "demo", folder)
+    img = cv2.imread(str(folder / "astronaut.jpg"))
+    cv2.imwrite(str(folder / "second.png"), np.clip(img.astype(int) + 60, 0, 255).astype(np.uint8))
+    data = json.loads((folder / "character.json").read_text())
+    data["profile"] = {"image": "second.png", "features": "features.json"}
+    (folder / "character.json").write_text(json.dumps(data))
+    return load_character(folder)
+
+
+@pytest.fixture(scope="session")
 def mp4():
     return read_mp4
 

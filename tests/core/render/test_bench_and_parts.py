@@ -59,24 +59,10 @@ def test_audio_blocks_carry_the_rounding_forward():
     assert np.array_equal(np.concatenate([k.block(i) for i in range(24)]), audio)
 
 
-def test_second_photo_fills_what_a_turn_stretches(tmp_path, assets):
+def test_second_photo_fills_what_a_turn_stretches(demo, with_profile):
     """A character with a profile photo: where the turned base is stretched, the second photo
     shows (here a colour-shifted copy of the base, to see which one is used)."""
-    import json
-    import shutil
-
-    import cv2
-
-    from core.character import load_character
-    folder = tmp_path / "two"
-    shutil.copytree(assets / "demo", folder)
-    img = cv2.imread(str(folder / "astronaut.jpg"))
-    cv2.imwrite(str(folder / "second.png"), np.clip(img.astype(int) + 60, 0, 255).astype(np.uint8))
-    data = json.loads((folder / "character.json").read_text())
-    data["profile"] = {"image": "second.png", "features": "features.json"}
-    (folder / "character.json").write_text(json.dumps(data))
-    two = load_character(folder)
-    one = load_character(assets / "demo")
+    one, two = demo, with_profile
     turned = FaceState(0.0, {}, {}, {"yaw": 30.0})
     a = make_generator("fix", one, 128).render(turned).astype(int)
     b = make_generator("fix", two, 128).render(turned).astype(int)

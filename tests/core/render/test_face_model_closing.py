@@ -4,14 +4,11 @@ an open viseme still shows the newly appeared dark band, and a character with a 
 fills that band as the frontal path does."""
 from __future__ import annotations
 
-import json
-import shutil
 
 import cv2
 import numpy as np
 import pytest
 
-from core.character import load_character
 from core.fml.state import FaceState
 from core.render.face_model import mouth_opening
 from core.render.generators import make_generator
@@ -107,19 +104,6 @@ def test_rest_between_words_is_the_photo(talking):
     demo, player, _ = talking
     rest = player.render_frame(player.duration_ms + 200)
     assert np.abs(rest.astype(int) - demo.image).max() <= 1
-
-
-@pytest.fixture(scope="module")
-def with_profile(tmp_path_factory, assets):
-    """The demo with a 'profile' photo: a brightened copy of the base, to see which one shows."""
-    folder = tmp_path_factory.mktemp("profile") / "two"
-    shutil.copytree(assets / "demo", folder)
-    img = cv2.imread(str(folder / "astronaut.jpg"))
-    cv2.imwrite(str(folder / "second.png"), np.clip(img.astype(int) + 60, 0, 255).astype(np.uint8))
-    data = json.loads((folder / "character.json").read_text())
-    data["profile"] = {"image": "second.png", "features": "features.json"}
-    (folder / "character.json").write_text(json.dumps(data))
-    return load_character(folder)
 
 
 @pytest.mark.parametrize("head", [{}, {"yaw": 20.0}])
