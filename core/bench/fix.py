@@ -143,6 +143,28 @@ def _paired(fix, remap, reps: int) -> dict:
     return {k: np.array(v) for k, v in out.items()}
 
 
+def _against_remap(warper: FixWarper, image: np.ndarray, targets: list) -> dict:
+    """A FIX frame per target against a bare cv2.remap of the same image by the last target's
+    full map, paired frame by frame (ms, ratios, and the share of the image FIX remaps)."""
+    mx, my = warper.backward_map(targets[-1])
+    full_map = np.ascontiguousarray(np.stack([mx, my], -1))
+
+    def remap():
+        return cv2.remap(image, full_map, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
+    remap()
+    t = _paired(lambda k: warper.warp(targets[k]), remap, len(targets))
+    fix, bare = np.array(t["fix"]), np.array(t["remap"])
+    # the warp remaps only the box where the field can move pixels; its share of the image
+    y0, y1, x0, x1 = warper._region_maps(targets[-1])[1]
+    return {"fix_frame_ms": float(np.median(fix)), "bare_remap_ms": float(np.median(bare)),
+            # each frame against the remap right after it: robust to other processes' load
+            "fix_over_remap_median": float(np.median(fix / bare)),
+            "fix_over_remap_best": float(fix.min() / bare.min()),
+            "fix_over_remap_cpu": float(np.median(t["fix_cpu"])
+                                        / max(np.median(t["remap_cpu"]), 1e-9)),
+            "fix_remapped_share": (y1 - y0) * (x1 - x0) / float(image.shape[0] * image.shape[1])}
+
+
 def _median_ms(fn, reps: int) -> float:
     times = []
     for _ in range(reps):
@@ -166,20 +188,8 @@ def run(quick: bool = False) -> dict:
     precompute_ms = (time.perf_counter() - t0) * 1e3
     warper.warp(mixes[0])  # warm-up (OpenCV's first call allocates)
 
-    mx, my = warper.backward_map(mixes[-1])
-    full_map = np.ascontiguousarray(np.stack([mx, my], -1))
-    remap = lambda: cv2.remap(image, full_map, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    remap()
-    t = _paired(lambda k: warper.warp(mixes[k]), remap, reps)
-    fix_times, remap_times = t["fix"], t["remap"]
-    fix_ms, remap_ms = float(np.median(fix_times)), float(np.median(remap_times))
-    # each frame against the remap right after it: robust to other processes' load phases
-    paired = float(np.median(np.array(fix_times) / np.array(remap_times)))
-    best = min(fix_times) / min(remap_times)
-    cpu = float(np.median(t["fix_cpu"]) / max(np.median(t["remap_cpu"]), 1e-9))
-    # the warp remaps only the box where the field can move pixels; its share of the image
-    y0, y1, x0, x1 = warper._region_maps(mixes[-1])[1]
-    share = (y1 - y0) * (x1 - x0) / float(h * w)
+    vs = _against_remap(warper, image, mixes)
+    fix_ms = vs["fix_frame_ms"]
     it = iter(range(10 ** 9))
 
     # piecewise affine on the same points (image corners and edge midpoints pinned)
@@ -218,16 +228,16 @@ def run(quick: bool = False) -> dict:
         "frames": reps,
         "precompute_ms": round(precompute_ms, 2),
         "fix_frame_ms": round(fix_ms, 3),
-        "bare_remap_ms": round(remap_ms, 3),
+        "bare_remap_ms": round(vs["bare_remap_ms"], 3),
         "piecewise_affine_ms": round(pa_ms, 2),
         # best: the fastest of each (what the work costs on an idle machine); median: frame by
         # frame against the remap next to it (what it costs here and now, under others' load)
-        "fix_over_remap_best": round(best, 2),
-        "fix_over_remap_median": round(paired, 2),
+        "fix_over_remap_best": round(vs["fix_over_remap_best"], 2),
+        "fix_over_remap_median": round(vs["fix_over_remap_median"], 2),
         "piecewise_affine_over_fix": round(pa_ms / fix_ms, 1),
-        "fix_over_remap_cpu": round(cpu, 2),
-        "goal_fix_within_3x_remap": bool(best <= 3),
-        "fix_remapped_share": round(share, 3),
+        "fix_over_remap_cpu": round(vs["fix_over_remap_cpu"], 2),
+        "goal_fix_within_3x_remap": bool(vs["fix_over_remap_best"] <= 3),
+        "fix_remapped_share": round(vs["fix_remapped_share"], 3),
         "load_average_1min": round(os.getloadavg()[0], 2),
         "cpus": os.cpu_count(),
         "landing_error_px_mean": round(float(errs.mean()), 3),
@@ -260,22 +270,8 @@ def whole_photo_ratio(reps: int) -> dict:
                for _ in range(reps)]
     warper = FixWarper(img, base)
     warper.warp(targets[0])
-    mx, my = warper.backward_map(targets[-1])
-    full_map = np.ascontiguousarray(np.stack([mx, my], -1))
-    remap = lambda: cv2.remap(img, full_map, None, cv2.INTER_LINEAR, borderMode=cv2.BORDER_REPLICATE)
-    remap()
-    t = _paired(lambda k: warper.warp(targets[k]), remap, reps)
-    fix_times, remap_times = t["fix"], t["remap"]
-    y0, y1, x0, x1 = warper._region_maps(targets[-1])[1]
-    return {"imm_fix_frame_ms": round(float(np.median(fix_times)), 3),
-            "imm_bare_remap_ms": round(float(np.median(remap_times)), 3),
-            "imm_fix_over_remap_median": round(float(np.median(np.array(fix_times)
-                                                               / np.array(remap_times))), 2),
-            "imm_fix_over_remap_best": round(min(fix_times) / min(remap_times), 2),
-            "imm_fix_over_remap_cpu": round(float(np.median(t["fix_cpu"])
-                                                  / max(np.median(t["remap_cpu"]), 1e-9)), 2),
-            "imm_fix_remapped_share": round((y1 - y0) * (x1 - x0) / float(img.shape[0] * img.shape[1]), 3)}
-
+    vs = _against_remap(warper, img, targets)
+    return {"imm_" + k: round(v, 3 if k.endswith(("_ms", "share")) else 2) for k, v in vs.items()}
 
 def _imm_photo(path):
     bgr = cv2.imread(str(path.with_suffix(".jpg")), cv2.IMREAD_COLOR)
