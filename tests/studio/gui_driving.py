@@ -44,3 +44,21 @@ def make_window(qtbot, tmp_path, name="settings.ini", autosave_ms=3_600_000):
     window.show()
     qtbot.waitExposed(window)
     return window
+
+
+def story_panels(window, dock=None):
+    """The story docks with the timeline 420 px tall and at least 900 wide (room for the
+    demo's rows), `dock` (one of the story panels' docks) shown in front."""
+    panels = window.story
+    window.resizeDocks([panels.timeline_dock], [420], Qt.Orientation.Vertical)
+    panels.timeline.view.setMinimumWidth(900)
+    if dock is not None:
+        dock.show()
+        dock.raise_()
+    return panels
+
+
+def row_y(scene, key):
+    """The scene y of the middle of the timeline row `key`."""
+    row = next(r for r in scene.geometry.rows if r.key == key)
+    return row.top + row.height / 2

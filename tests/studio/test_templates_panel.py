@@ -10,23 +10,14 @@ from PySide6.QtGui import QDropEvent
 from core.fml import dumps, parse
 from core.fml import model as m
 from studio.timeline.templates_panel import TemplatePart
-from tests.studio.gui_driving import click
+from tests.studio.gui_driving import click, row_y, story_panels
 
 
 @pytest.fixture
 def panels(window):
-    panels = window.story
-    window.resizeDocks([panels.timeline_dock], [420], Qt.Orientation.Vertical)
-    panels.timeline.view.setMinimumWidth(900)
-    panels.templates_dock.show()
-    panels.templates_dock.raise_()
+    panels = story_panels(window, window.story.templates_dock)
     panels.timeline.scene.flush()
     return panels
-
-
-def _row_y(scene, key):
-    row = next(r for r in scene.geometry.rows if r.key == key)
-    return row.top + row.height / 2
 
 
 def _in_step(panels):
@@ -63,7 +54,7 @@ def test_make_fill_rename_and_place_a_template(qtbot, panels, window):
     # place it in the story: Place arms the timeline, a click puts the behaviour there
     qtbot.mouseClick(tp.buttons["place"], Qt.MouseButton.LeftButton)
     assert tl.scene.tool == ("behaviour", "welcome")
-    click(tl.view, tl.scene.geometry.x(2500), _row_y(tl.scene, "speech"))
+    click(tl.view, tl.scene.geometry.x(2500), row_y(tl.scene, "speech"))
     tl.scene.flush()
     use = next(n for n in session.doc.walk() if isinstance(n, m.Behaviour) and n.name == "welcome")
     assert use.params == {"guest": "50", "joy": "50"}

@@ -8,20 +8,12 @@ from PySide6.QtCore import Qt
 from core.authoring.layout import MAIN
 from core.fml import dumps, parse, resolve
 from core.fml import model as m
-from tests.studio.gui_driving import click, drag
+from tests.studio.gui_driving import click, drag, row_y, story_panels
 
 
 @pytest.fixture
 def panels(window):
-    panels = window.story
-    window.resizeDocks([panels.timeline_dock], [420], Qt.Orientation.Vertical)
-    panels.timeline.view.setMinimumWidth(900)
-    return panels
-
-
-def row_y(scene, key):
-    row = next(r for r in scene.geometry.rows if r.key == key)
-    return row.top + row.height / 2
+    return story_panels(window)
 
 
 def place(qtbot, panels, kind, t_ms, row):

@@ -4,18 +4,16 @@ XML view follows."""
 from __future__ import annotations
 
 import pytest
-from PySide6.QtCore import QEvent, Qt
+from PySide6.QtCore import QEvent
 
 from core.fml import parse
 from tests.core.authoring.test_reorder import STORY
-from tests.studio.gui_driving import drag, send_mouse
+from tests.studio.gui_driving import drag, send_mouse, story_panels
 
 
 @pytest.fixture
 def panels(window):
-    panels = window.story
-    window.resizeDocks([panels.timeline_dock], [420], Qt.Orientation.Vertical)
-    panels.timeline.view.setMinimumWidth(900)
+    panels = story_panels(window)
     panels.session.set_document(parse(STORY))
     panels.timeline.scene.flush()
     return panels

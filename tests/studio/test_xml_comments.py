@@ -7,7 +7,7 @@ import pytest
 from PySide6.QtCore import Qt
 
 from core.fml import parse
-from tests.studio.gui_driving import click, drag
+from tests.studio.gui_driving import click, drag, story_panels
 
 TEXT = """<!-- a story with notes -->
 <fml>
@@ -32,12 +32,7 @@ TEXT = """<!-- a story with notes -->
 
 @pytest.fixture
 def panels(window):
-    panels = window.story
-    window.resizeDocks([panels.timeline_dock], [420], Qt.Orientation.Vertical)
-    panels.timeline.view.setMinimumWidth(900)
-    panels.xml_dock.show()
-    panels.xml_dock.raise_()
-    return panels
+    return story_panels(window, window.story.xml_dock)
 
 
 def test_timeline_edits_keep_the_users_comments(qtbot, panels, window):
