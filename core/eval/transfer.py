@@ -20,10 +20,10 @@ ratio_mean is the mean over trials of error(transformed) / error(untransformed);
 is mean(error transformed) / mean(error untransformed). A trial is one (target, model set): with
 n_models = 1 every other person serves once as the model of every target; with n_models >=
 people - 1 it is leave-one-out (all others model each target); in between, `draws` random model
-sets per target. A model person learns from both of his neutral photos (MODEL_NEUTRALS: IMM 1 and 5, each
-marked on its own) to the state; with one model person an expression's lips go through
-core.face.lip_prior (lip_shape overrides it). valid is the fraction of transformed feature sets that pass the geometric
-validity checks of §6.1.2.1 (core.eval.measures.geometric_validity, against the neutral face).
+sets per target. A model person learns from both of his neutral photos (MODEL_NEUTRALS: IMM 1
+and 5, each marked on its own) to the state; with one model person an expression's lips go
+through core.face.lip_prior (lip_shape overrides it). valid is the fraction of transformed
+feature sets that pass the geometric validity checks of §6.1.2.1 (core.eval.measures.geometric_validity, against the neutral face).
 """
 from __future__ import annotations
 

@@ -51,7 +51,8 @@ def damp_lip_shape(source: FaceFeatures, mapping: FaceFeatures,
                    keep: float = ONE_PERSON_KEEP) -> FaceFeatures:
     """A copy of `mapping` (vectors at `source`'s points, face frame) whose lip vectors keep
     the corners' motion and each line's mean shift whole, and `keep` of the shape change between
-    the corners and of the lips' parting (which moves the corners only vertically). keep = 1 returns the vectors unchanged."""
+    the corners and of the lips' parting (which moves the corners only vertically).
+    keep = 1 returns the vectors unchanged."""
     out = mapping.copy()
     if keep >= 1.0:
         return out
